@@ -1,0 +1,68 @@
+# hgg — developer and user entry points. `make test` and `make demo` work on a fresh clone:
+# they create and fill the local virtual environment .venv first when it is missing.
+PY      ?= python3
+VENV    ?= .venv
+BIN     := $(VENV)/bin
+PYTHON  := $(BIN)/python
+STAMP   := $(VENV)/.installed
+TORCH   := torch==2.13.0
+CONFIG  ?= zoo_configs/ppo_lstm_optim.yml
+SEED    ?= 0
+EPISODES ?= 5000
+WORKERS ?= 2
+
+.PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr \
+        reference figures tables bench-train clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --upgrade pip
+	# The pinned CPU build of torch first, so no dependency pulls a CUDA build.
+	$(BIN)/pip install $(TORCH)
+	$(BIN)/pip install -e ".[dev,ray]"
+	touch $(STAMP)
+
+install: $(STAMP)  ## create .venv and install hgg with its dev tools
+
+test: $(STAMP)  ## run the test suite
+	$(BIN)/pytest -n 2 -q
+
+test-fast: $(STAMP)
+	$(BIN)/pytest -n 2 -q -m "not slow"
+
+bench: $(STAMP)  ## env and learner throughput table (bench_out/)
+	$(PYTHON) -m hgg.bench --out bench_out
+
+lint: $(STAMP)
+	$(BIN)/ruff check hgg callbacks tests
+	$(BIN)/mypy
+
+demo: $(STAMP)  ## fly the shipped policy on a few Optim episodes
+	$(BIN)/hgg demo
+
+train: $(STAMP)  ## train RecurrentPPO on Optim (runs/)
+	$(BIN)/hgg train --config $(CONFIG) --seed $(SEED)
+
+bench-train: $(STAMP)  ## time to 99 % success from scratch
+	$(PYTHON) -m hgg.bench_train --config $(CONFIG) --seed $(SEED)
+
+tensorboard: $(STAMP)
+	$(BIN)/tensorboard --logdir runs
+
+eval-all: $(STAMP)  ## Tables 7, 8 (and 10, 11) with the shipped policy, figures, results page
+	$(BIN)/hgg eval-all --episodes $(EPISODES) --workers $(WORKERS) --out results
+
+eval-lqr: $(STAMP)
+	$(BIN)/hgg eval-lqr --episodes $(EPISODES) --out results
+
+reference: $(STAMP)  ## re-solve the optimal reference trajectories (CasADi/IPOPT)
+	$(BIN)/hgg reference
+
+figures: $(STAMP)
+	$(BIN)/hgg figures --results results
+
+tables: $(STAMP)
+	$(BIN)/hgg tables --results results --page docs/results.md
+
+clean:
+	rm -rf bench_out .pytest_cache .hypothesis

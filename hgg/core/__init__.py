@@ -1,0 +1,7 @@
+"""Pure physics: vectorised functions over arrays (or scalars), SI units, radians.
+
+Each module holds one model. The functions are compiled with numba and are branch-free, so
+the same function serves a NumPy array from Python and a scalar inside the batched kernel
+(:mod:`hgg.kernel`); ``f.py_func`` is the plain-Python original, which also accepts CasADi
+symbols (used by the optimal-control benchmark).
+"""

@@ -1,0 +1,33 @@
+"""Path quantities constrained during the glide (paper Eq. 8)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def heating_rate(rho, speed, coeff=1.65e-4):  # type: ignore[no-untyped-def]
+    """Stagnation-point heating rate Qdot = k sqrt(rho) V^3.13 (Eq. 8a).
+
+    Args:
+        rho: density [kg/m^3].
+        speed: speed [m/s].
+        coeff: k; 1.65e-4 with SI inputs gives W/m^2.
+
+    Returns:
+        Heating rate [W/m^2] (the paper's limit, 3000 kW/m^2, is 3.0e6 W/m^2).
+    """
+    return coeff * np.sqrt(rho) * speed**3.13
+
+
+@njit(cache=True)
+def dynamic_pressure(rho, speed):  # type: ignore[no-untyped-def]
+    """Dynamic pressure q = rho V^2 / 2 (Eq. 8b) [Pa]."""
+    return 0.5 * rho * speed * speed
+
+
+@njit(cache=True)
+def load(lift, drag, mass):  # type: ignore[no-untyped-def]
+    """Aerodynamic load n = sqrt(L^2 + D^2) / m (Eq. 8c) [m/s^2]."""
+    return np.sqrt(lift * lift + drag * drag) / mass

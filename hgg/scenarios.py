@@ -1,0 +1,155 @@
+"""The named test scenarios of the paper's Table 6, and the LQR benchmark's "-E" variants.
+
+Each scenario is a frozen :class:`~hgg.params.Scenario`. ``get_scenario("Optim")`` returns the
+training conditions; ``get_scenario("PV=5", overrides={"lag_s": 2.0})`` one with a change.
+
+=============== ==========================================================================
+Name            Conditions
+=============== ==========================================================================
+Ideal           nominal model, no failure or noise, fixed initial state (lon 25, lat 0,
+                target lat 0, 100 km, 7450 m/s, fpa -0.5 deg, no heading error)
+ICV             Ideal, but the initial state varies as in Table 1
+Optim           ICV plus 3 % lift/drag/density variation, actuator failure and noise
+                (the training conditions)
+Divert=1.0-480  Optim, target shifted by U(-1, 1) deg in lon and lat at t = 480 s
+Divert=1.0-720  the same at t = 720 s
+PV=5, PV=10     Optim with 5 % or 10 % lift/drag/density variation
+Short           Optim with an initial range of 6500 km
+SN=1            Optim with 1 % sensor scale-factor noise
+MV/SV=10%       Optim with mass and reference area varied by +-10 %
+Optim-noAF      Optim without actuator failure
+Ideal-E         Ideal without actuator lag (the LQR's "Ideal" row)
+ICV-E           ICV without initial altitude/speed variation, failure or lag
+Optim-E         Optim likewise
+PV=5-E          PV=5 likewise
+SN=1-E          SN=1 likewise
+=============== ==========================================================================
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from hgg.params import (
+    Actuator,
+    Mission,
+    ParameterError,
+    Randomisation,
+    Scenario,
+    apply_overrides,
+)
+
+__all__ = ["SCENARIOS", "TEST_SCENARIOS", "LQR_SCENARIOS", "get_scenario", "UnknownScenarioError"]
+
+
+class UnknownScenarioError(ParameterError, KeyError):
+    """The scenario name is not one of :data:`SCENARIOS`."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+_IDEAL_MISSION = Mission(
+    alt_init_m=(100.0e3, 100.0e3),
+    speed_init_mps=(7450.0, 7450.0),
+    lon_init_deg=(25.0, 25.0),
+    lat_init_deg=(0.0, 0.0),
+    fpa_init_deg=(-0.5, -0.5),
+    heading_err_init_deg=(0.0, 0.0),
+    target_lat_deg=(0.0, 0.0),
+)
+_QUIET = Actuator(noise_sd_deg_s=0.0, fail_prob=0.0)
+_PV3 = Randomisation(lift_var=0.03, drag_var=0.03, density_var=0.03)
+
+
+def _pv(pct: float) -> Randomisation:
+    v = pct / 100.0
+    return Randomisation(lift_var=v, drag_var=v, density_var=v)
+
+
+def _easy(s: Scenario, name: str) -> Scenario:
+    """The LQR benchmark's "-E" variant: no initial altitude/speed spread, failure or lag."""
+    return apply_overrides(
+        s,
+        {
+            "name": name,
+            "alt_init_m": 100.0e3,
+            "speed_init_mps": 7450.0,
+            "fail_prob": 0.0,
+            "lag_s": 0.0,
+        },
+    )
+
+
+def _build() -> dict[str, Scenario]:
+    ideal = Scenario(name="Ideal", mission=_IDEAL_MISSION, actuator=_QUIET)
+    icv = Scenario(name="ICV", actuator=_QUIET)
+    optim = Scenario(name="Optim", randomisation=_PV3)
+    out = {
+        "Ideal": ideal,
+        "ICV": icv,
+        "Optim": optim,
+        "Divert=1.0-480": apply_overrides(
+            optim, {"name": "Divert=1.0-480", "divert_deg": 1.0, "divert_time_s": 480.0}
+        ),
+        "Divert=1.0-720": apply_overrides(
+            optim, {"name": "Divert=1.0-720", "divert_deg": 1.0, "divert_time_s": 720.0}
+        ),
+        "PV=5": Scenario(name="PV=5", randomisation=_pv(5)),
+        "PV=10": Scenario(name="PV=10", randomisation=_pv(10)),
+        "Short": apply_overrides(optim, {"name": "Short", "range_m": 6500.0e3}),
+        "SN=1": apply_overrides(optim, {"name": "SN=1", "obs_noise": 0.01}),
+        "MV/SV=10%": apply_overrides(
+            optim, {"name": "MV/SV=10%", "mass_var": 0.10, "area_var": 0.10}
+        ),
+        "Optim-noAF": apply_overrides(optim, {"name": "Optim-noAF", "fail_prob": 0.0}),
+    }
+    out["Ideal-E"] = apply_overrides(ideal, {"name": "Ideal-E", "lag_s": 0.0})
+    for base in ("ICV", "Optim", "PV=5", "SN=1"):
+        out[f"{base}-E"] = _easy(out[base], f"{base}-E")
+    return out
+
+
+SCENARIOS: dict[str, Scenario] = _build()
+"""Every named scenario, by name."""
+
+TEST_SCENARIOS: tuple[str, ...] = (
+    "Ideal",
+    "ICV",
+    "Optim",
+    "Divert=1.0-480",
+    "Divert=1.0-720",
+    "PV=5",
+    "PV=10",
+    "Short",
+    "SN=1",
+    "MV/SV=10%",
+)
+"""The rows of the paper's Table 7, in its order."""
+
+LQR_SCENARIOS: tuple[str, ...] = ("Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1-E")
+"""The rows of the paper's Table 10 (plus SN=1-E, which the paper left out)."""
+
+
+def get_scenario(
+    name: str | Scenario = "Optim", overrides: Mapping[str, Any] | None = None
+) -> Scenario:
+    """Look up a named scenario and apply overrides.
+
+    Args:
+        name: a key of :data:`SCENARIOS`, or a :class:`Scenario` to use as is.
+        overrides: field overrides, see :func:`hgg.params.apply_overrides`.
+
+    Raises:
+        UnknownScenarioError: ``name`` is not a known scenario (the message lists them).
+        ParameterError: an override is invalid.
+    """
+    if isinstance(name, Scenario):
+        base = name
+    else:
+        if name not in SCENARIOS:
+            raise UnknownScenarioError(
+                f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIOS)}"
+            )
+        base = SCENARIOS[name]
+    return apply_overrides(base, overrides)
