@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from hgg.core._jit import FASTMATH, jit
+
 from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
 from hgg.core.constraints import dynamic_pressure, heating_rate, load
@@ -121,8 +123,8 @@ NM = 8
 
 # violation bits and end reasons
 VIOL_HEATING, VIOL_DYN_PRESSURE, VIOL_LOAD = 1, 2, 4
-REASON_NONE, REASON_FLOOR, REASON_PASSED, REASON_VIOLATION, REASON_TIMEOUT = 0, 1, 2, 3, 4
-REASON_NAMES = ("running", "altitude_floor", "passed_target", "constraint_violation", "time_limit")
+REASON_NONE, REASON_FLOOR, REASON_HEADING, REASON_VIOLATION, REASON_TIMEOUT = 0, 1, 2, 3, 4
+REASON_NAMES = ("running", "altitude_floor", "heading_error", "constraint_violation", "time_limit")
 
 NOBS = 9
 
@@ -165,7 +167,7 @@ def max_guidance_steps(s: Scenario) -> int:
     return int(math.ceil(s.mission.max_time_s / s.simulation.guidance_period_s)) + 2
 
 
-@njit(cache=True)
+@jit
 def _aero(x, p, c):  # type: ignore[no-untyped-def]
     """Density, lift and drag at state x with the episode's perturbed model."""
     rho = density(x[S_R] - c[C_RE], c[C_RHO0], c[C_HS], p[P_RHO_SCALE])
@@ -176,7 +178,7 @@ def _aero(x, p, c):  # type: ignore[no-untyped-def]
     return rho, lift, drag
 
 
-@njit(cache=True)
+@jit
 def _rates(x, args, out):  # type: ignore[no-untyped-def]
     """Full-state derivative: Eq. 1 plus the actuator lag of Eq. 5 and the attitude limits."""
     p, c, cmd_bank, cmd_aoa = args
@@ -210,14 +212,22 @@ def _rates(x, args, out):  # type: ignore[no-untyped-def]
 _rk4 = make_rk4(_rates)
 
 
-@njit(cache=True)
+@jit
+def _chord2(x, tx, ty, tz):  # type: ignore[no-untyped-def]
+    """Squared chord between the vehicle's and the target's unit ground vectors."""
+    ux, uy, uz = unit_vector(x[S_THETA], x[S_PHI])
+    dx, dy, dz = ux - tx, uy - ty, uz - tz
+    return dx * dx + dy * dy + dz * dz
+
+
+@jit
 def _target(p, t_s):  # type: ignore[no-untyped-def]
     if t_s >= p[P_DIV_TIME]:
         return p[P_DIV_TLON], p[P_DIV_TLAT]
     return p[P_TLON], p[P_TLAT]
 
 
-@njit(cache=True)
+@jit
 def _geometry(x, p, c, tlon, tlat):  # type: ignore[no-untyped-def]
     return guidance(
         x[S_R], x[S_THETA], x[S_PHI], x[S_V], x[S_GAMMA], x[S_PSI], tlon, tlat,
@@ -225,7 +235,7 @@ def _geometry(x, p, c, tlon, tlat):  # type: ignore[no-untyped-def]
     )
 
 
-@njit(cache=True)
+@jit
 def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward."""
     tlon, tlat = _target(p, t_s)
@@ -236,7 +246,7 @@ def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     return math.sqrt(ve * ve + vn * vn + vu * vu)
 
 
-@njit(cache=True)
+@jit
 def _path(x, p, c):  # type: ignore[no-untyped-def]
     rho, lift, drag = _aero(x, p, c)
     return (
@@ -246,7 +256,7 @@ def _path(x, p, c):  # type: ignore[no-untyped-def]
     )
 
 
-@njit(cache=True)
+@jit
 def _closest(xa, xb, tlon, tlat, radius):  # type: ignore[no-untyped-def]
     """Closest approach of the ground track to the target between two states [m].
 
@@ -270,7 +280,7 @@ def _closest(xa, xb, tlon, tlat, radius):  # type: ignore[no-untyped-def]
     return haversine(lon, lat, tlon, tlat, radius)
 
 
-@njit(cache=True)
+@jit
 def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, work, xprev):  # type: ignore[no-untyped-def]
     x = X[i]
     p = P[i]
@@ -296,12 +306,21 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
     t_end = t0 + int(c[C_NGUID]) * nfine
     # A divert takes effect from the first guidance step at or after its time.
     tlon, tlat = _target(p, t0 * dt_fine)
+    tx, ty, tz = unit_vector(tlon, tlat)
+    # Within an integration step only cheap tests run: the fine-step switch compares chord
+    # lengths instead of Haversine distances, and the pass-the-target test uses
+    # cos(psi_err) = (a cos psi + b sin psi) / sqrt(a^2 + b^2), with (a, b) the east and north
+    # components of the target direction. Both are exact rewrites of the guidance geometry
+    # (the slerp direction of Eq. 15 projected on the horizontal is the target direction).
+    half = 0.5 * c[C_FINE_R] / c[C_RE]
+    chord2_fine = 4.0 * math.sin(half) * math.sin(half)
+    cos_psi_max = math.cos(c[C_PSI_MAX])
+    chord2 = _chord2(x, tx, ty, tz)
     args = (p, c, af_bank, af_aoa)
     reason = REASON_NONE
     viol = int(ACC[i, A_VIOL])
     while T[i] < t_end:
-        d = haversine(x[S_THETA], x[S_PHI], tlon, tlat, c[C_RE])
-        n = 1 if d <= c[C_FINE_R] else min(nfine, t_end - T[i])
+        n = 1 if chord2 <= chord2_fine else min(nfine, t_end - T[i])
         for j in range(NX):
             xprev[j] = x[j]
         _rk4(x, n * dt_fine, args, work)
@@ -320,11 +339,17 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
         if nl > c[C_N_MAX]:
             now |= VIOL_LOAD
         viol |= now
-        _d, psi_err, _g, h_err, _e, _n, _u = _geometry(x, p, c, tlon, tlat)
-        if h_err + c[C_HTARG] < c[C_HFLOOR]:
+        st, ct = math.sin(x[S_THETA]), math.cos(x[S_THETA])
+        sf, cf = math.sin(x[S_PHI]), math.cos(x[S_PHI])
+        dx, dy, dz = cf * ct - tx, cf * st - ty, sf - tz
+        chord2 = dx * dx + dy * dy + dz * dz
+        a = -st * tx + ct * ty
+        b = -sf * ct * tx - sf * st * ty + cf * tz
+        along = a * math.cos(x[S_PSI]) + b * math.sin(x[S_PSI])
+        if x[S_R] - c[C_RE] < c[C_HFLOOR]:
             reason = REASON_FLOOR
-        elif abs(psi_err) > c[C_PSI_MAX]:
-            reason = REASON_PASSED
+        elif along < cos_psi_max * math.sqrt(a * a + b * b):
+            reason = REASON_HEADING
         elif now != 0 and c[C_ENFORCE] > 0.0:
             reason = REASON_VIOLATION
         if reason != REASON_NONE:
@@ -369,13 +394,27 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
     REW[i] = reward
 
 
-@njit(cache=True, parallel=True)
+@jit
 def step_batch(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, WORK):  # type: ignore[no-untyped-def]
     """Advance every episode by one guidance period under ``actions`` (N, 2), in place.
 
     ``WORK`` is scratch of shape (N, 6, NX). Writes OBS (N, 9), REW (N,), TERM (N,) and
-    TRUNC (N,); for episodes that end, MET rows. Episodes are independent, so the parallel
-    loop gives the same numbers for any thread count.
+    TRUNC (N,); for episodes that end, MET rows.
+    """
+    for i in range(X.shape[0]):
+        _step_one(
+            i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET,
+            WORK[i, :5], WORK[i, 5],
+        )
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def step_batch_parallel(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, WORK):  # type: ignore[no-untyped-def]
+    """:func:`step_batch` with the episodes spread over numba's threads.
+
+    Episodes are independent, so the result is the same for any thread count. Worth it for
+    large batches on an otherwise idle machine (evaluation); in training, torch wants the
+    cores, and a spinning thread pool only gets in its way.
     """
     for i in prange(X.shape[0]):
         _step_one(
@@ -384,7 +423,7 @@ def step_batch(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUN
         )
 
 
-@njit(cache=True)
+@jit
 def observe_batch(idx, X, T, K, P, C, ONOISE, OBS):  # type: ignore[no-untyped-def]
     """Write the observation of the episodes ``idx`` into ``OBS`` (used after a reset)."""
     for m in range(idx.shape[0]):
@@ -394,7 +433,7 @@ def observe_batch(idx, X, T, K, P, C, ONOISE, OBS):  # type: ignore[no-untyped-d
         _observe_one(X[i], P[i], C, t_s, ONOISE[i, kn], OBS[i])
 
 
-@njit(cache=True)
+@jit
 def derivatives(x, p, c, cmd_bank, cmd_aoa):  # type: ignore[no-untyped-def]
     """Full-state derivative at one state, for tests and linearisation (rates in rad/s)."""
     out = np.zeros(NX)
@@ -402,7 +441,7 @@ def derivatives(x, p, c, cmd_bank, cmd_aoa):  # type: ignore[no-untyped-def]
     return out
 
 
-@njit(cache=True)
+@jit
 def path_quantities(x, p, c):  # type: ignore[no-untyped-def]
     """(heating rate [W/m^2], dynamic pressure [Pa], load [m/s^2]) at one state."""
     return _path(x, p, c)

@@ -45,9 +45,11 @@ class BatchSim:
     Args:
         scenario: the scenario; its constants are packed once.
         n: number of episodes advanced together.
+        parallel: step the episodes on numba's thread pool (``NUMBA_NUM_THREADS`` threads)
+            instead of the calling thread.
     """
 
-    def __init__(self, scenario: Scenario, n: int) -> None:
+    def __init__(self, scenario: Scenario, n: int, parallel: bool = False) -> None:
         self.scenario = scenario
         self.n = n
         self.C = kn.scenario_constants(scenario)
@@ -67,6 +69,7 @@ class BatchSim:
         self.MET = np.zeros((n, kn.NM))
         self.WORK = np.zeros((n, 6, kn.NX))
         self.episodes: list[Episode | None] = [None] * n
+        self._step = kn.step_batch_parallel if parallel else kn.step_batch
 
     def load(self, i: int, ep: Episode) -> None:
         """Start episode ``ep`` in row ``i`` (time 0, accumulators cleared)."""
@@ -97,7 +100,7 @@ class BatchSim:
 
     def step(self, actions: np.ndarray) -> None:
         """Advance all rows by one guidance period; ``actions`` (n, 2) must be finite."""
-        kn.step_batch(
+        self._step(
             self.X, self.T, self.K, self.P, self.C, actions, self.ANOISE, self.ONOISE,
             self.ACC, self.OBS, self.REW, self.TERM, self.TRUNC, self.MET, self.WORK,
         )

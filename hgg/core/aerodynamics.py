@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hgg.core._jit import jit
 
 _RAD2DEG = 180.0 / np.pi
 
 
-@njit(cache=True)
+@jit
 def coefficients(alpha_rad, cl0, cl1, cl2, cd0, cd1, cd2):  # type: ignore[no-untyped-def]
     """Lift and drag coefficients of the drag polar.
 
@@ -29,7 +29,7 @@ def coefficients(alpha_rad, cl0, cl1, cl2, cd0, cd1, cd2):  # type: ignore[no-un
     return cl, cd
 
 
-@njit(cache=True)
+@jit
 def lift_drag(rho, speed, area_m2, cl, cd):  # type: ignore[no-untyped-def]
     """Lift and drag forces, L = q S C_L and D = q S C_D with q = rho V^2 / 2 (Eq. 2).
 

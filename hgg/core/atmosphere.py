@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hgg.core._jit import jit
 
 
-@njit(cache=True)
+@jit
 def density(alt_m, rho0_kg_m3, scale_height_m, scale=1.0):  # type: ignore[no-untyped-def]
     """Air density of an exponential atmosphere.
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hgg.core._jit import jit
 
 
-@njit(cache=True)
+@jit
 def heating_rate(rho, speed, coeff=1.65e-4):  # type: ignore[no-untyped-def]
     """Stagnation-point heating rate Qdot = k sqrt(rho) V^3.13 (Eq. 8a).
 
@@ -21,13 +21,13 @@ def heating_rate(rho, speed, coeff=1.65e-4):  # type: ignore[no-untyped-def]
     return coeff * np.sqrt(rho) * speed**3.13
 
 
-@njit(cache=True)
+@jit
 def dynamic_pressure(rho, speed):  # type: ignore[no-untyped-def]
     """Dynamic pressure q = rho V^2 / 2 (Eq. 8b) [Pa]."""
     return 0.5 * rho * speed * speed
 
 
-@njit(cache=True)
+@jit
 def load(lift, drag, mass):  # type: ignore[no-untyped-def]
     """Aerodynamic load n = sqrt(L^2 + D^2) / m (Eq. 8c) [m/s^2]."""
     return np.sqrt(lift * lift + drag * drag) / mass

@@ -15,10 +15,10 @@ test suite checks this against the inertial-frame angular momentum of a ballisti
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hgg.core._jit import jit
 
 
-@njit(cache=True)
+@jit
 def state_rates(R, phi, V, gamma, psi, sigma, lift, drag, mass, mu, omega):  # type: ignore[no-untyped-def]
     """Time derivatives of the position and velocity states (Eq. 1a-1f).
 

@@ -8,17 +8,17 @@ Local frames are East-North-Up (ENU) at the point named.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from hgg.core._jit import jit
 
 
-@njit(cache=True)
+@jit
 def unit_vector(lon, lat):  # type: ignore[no-untyped-def]
     """Earth-centred Cartesian unit vector of a ground point (x to lon 0, z to the north pole)."""
     c = np.cos(lat)
     return c * np.cos(lon), c * np.sin(lon), np.sin(lat)
 
 
-@njit(cache=True)
+@jit
 def east_north(lon, lat):  # type: ignore[no-untyped-def]
     """Local east and north unit vectors at a ground point, Earth-centred Cartesian components.
 
@@ -33,7 +33,7 @@ def east_north(lon, lat):  # type: ignore[no-untyped-def]
     return -sl, cl, 0.0 * sl, -sf * cl, -sf * sl, cf
 
 
-@njit(cache=True)
+@jit
 def haversine(lon1, lat1, lon2, lat2, radius):  # type: ignore[no-untyped-def]
     """Great-circle distance between two ground points by the Haversine formula [m]."""
     s1 = np.sin(0.5 * (lat2 - lat1))
@@ -42,7 +42,7 @@ def haversine(lon1, lat1, lon2, lat2, radius):  # type: ignore[no-untyped-def]
     return 2.0 * radius * np.arcsin(np.sqrt(np.minimum(a, 1.0)))
 
 
-@njit(cache=True)
+@jit
 def slerp(ax, ay, az, bx, by, bz, frac):  # type: ignore[no-untyped-def]
     """Spherical linear interpolation between unit vectors a and b (paper Eq. 15).
 
@@ -57,7 +57,7 @@ def slerp(ax, ay, az, bx, by, bz, frac):  # type: ignore[no-untyped-def]
     return wa * ax + wb * bx, wa * ay + wb * by, wa * az + wb * bz
 
 
-@njit(cache=True)
+@jit
 def reference_heading(lon, lat, tlon, tlat, dr=1e-3):  # type: ignore[no-untyped-def]
     """Heading that keeps the vehicle on the great circle to the target (Eqs. 15-16).
 
@@ -81,13 +81,13 @@ def reference_heading(lon, lat, tlon, tlat, dr=1e-3):  # type: ignore[no-untyped
     return np.arctan2(dx * qx + dy * qy + dz * qz, dx * ex + dy * ey + dz * ez)
 
 
-@njit(cache=True)
+@jit
 def wrap_angle(a):  # type: ignore[no-untyped-def]
     """Wrap an angle to [-pi, pi) [rad]."""
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
-@njit(cache=True)
+@jit
 def reference_flight_path(dh, d):  # type: ignore[no-untyped-def]
     """Reference flight-path angle, the line-of-sight elevation to the target (Eq. 17).
 
@@ -102,20 +102,20 @@ def reference_flight_path(dh, d):  # type: ignore[no-untyped-def]
     return -np.arctan2(dh, d)
 
 
-@njit(cache=True)
+@jit
 def reference_speed(d, v_init, v_targ, tau):  # type: ignore[no-untyped-def]
     """Reference speed profile V_ref = V_targ + (V_init - V_targ)(1 - exp(-d / tau)) (Eq. 18a)."""
     return v_targ + (v_init - v_targ) * (1.0 - np.exp(-d / tau))
 
 
-@njit(cache=True)
+@jit
 def velocity_enu(speed, gamma, psi):  # type: ignore[no-untyped-def]
     """Velocity components (east, north, up) from speed, flight-path angle and heading [m/s]."""
     cg = np.cos(gamma)
     return speed * cg * np.cos(psi), speed * cg * np.sin(psi), speed * np.sin(gamma)
 
 
-@njit(cache=True)
+@jit
 def guidance(R, lon, lat, V, gamma, psi, tlon, tlat, radius, h_targ, v_init, v_targ, tau):  # type: ignore[no-untyped-def]
     """Everything the guidance law derives from the state (Eqs. 15-18).
 
@@ -144,7 +144,7 @@ def guidance(R, lon, lat, V, gamma, psi, tlon, tlat, radius, h_targ, v_init, v_t
     return d, psi_err, gamma - gamma_ref, h_err, ve - re, vn - rn, vu - ru
 
 
-@njit(cache=True)
+@jit
 def target_longitude(lon0, lat0, tlat, distance, radius):  # type: ignore[no-untyped-def]
     """Target longitude east of the start at a given great-circle distance (Table 1 note).
 

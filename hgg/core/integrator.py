@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from numba import njit
+from hgg.core._jit import jit
 
 
 def make_rk4(f: Callable[..., None]) -> Any:
@@ -18,7 +18,7 @@ def make_rk4(f: Callable[..., None]) -> Any:
         ``h`` seconds; ``work`` is scratch of shape (5, len(x)), so the step allocates nothing.
     """
 
-    @njit(cache=True)
+    @jit
     def rk4(x, h, args, work):  # type: ignore[no-untyped-def]
         n = x.shape[0]
         k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]

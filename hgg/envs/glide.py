@@ -85,8 +85,8 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
       integration step (not quantised by the step: 0.05 s at 1500 m/s is 75 m).
     * ``miss_north_m``, ``miss_east_m``: final ground point in the target's tangent plane.
     * ``alt_err_m`` (h - h_targ), ``speed_err_mps`` (V - V_targ), ``flight_time_s``,
-      ``end_reason`` (``altitude_floor``, ``passed_target``, ``constraint_violation`` or
-      ``time_limit``).
+      ``end_reason``: ``altitude_floor``, ``heading_error`` (|heading error| > 90 deg: normally
+      the vehicle has just flown past the target), ``constraint_violation`` or ``time_limit``.
     * ``success``: miss < 1 km and |altitude error| < 1 km.
     * ``violation``: any path constraint exceeded at any integration step; ``violations``
       says which (``heating``, ``dyn_pressure``, ``load``).

@@ -42,6 +42,9 @@ class GlideVecEnv(VecEnv):
         overrides: parameter overrides, as for :class:`~hgg.envs.GlideEnv`.
         enforce_constraints: as for :class:`~hgg.envs.GlideEnv`.
         seed: if given, the seed of env 0 (env i gets ``seed + i``) at the first reset.
+        parallel: step the batch on numba's thread pool (see :class:`hgg.sim.BatchSim`);
+            results are identical either way. Off by default: in training the cores belong
+            to torch.
     """
 
     def __init__(
@@ -51,6 +54,7 @@ class GlideVecEnv(VecEnv):
         overrides: Mapping[str, Any] | None = None,
         enforce_constraints: bool | None = None,
         seed: int | None = None,
+        parallel: bool = False,
     ) -> None:
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
@@ -59,7 +63,7 @@ class GlideVecEnv(VecEnv):
             s = s.replace(enforce_constraints=bool(enforce_constraints))
         self.scenario: Scenario = s
         self.render_mode = None
-        self.sim = BatchSim(s, num_envs)
+        self.sim = BatchSim(s, num_envs, parallel=parallel)
         self._nominal = nominal_episode(s)
         self._randomisers = randomisers(s)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs

@@ -1,0 +1,151 @@
+"""``make bench``: throughput of the Gymnasium env, the batched env and the learners.
+
+Measures, in one run on this machine: env-steps per second of ``hgg/HypersonicGlide-v0``
+through ``gymnasium.make`` (one episode at a time, as a user would step it) and of
+:class:`~hgg.envs.GlideVecEnv` at N = 1, 64 and 256 (serial kernel, and the threaded kernel),
+then training steps per second of stock sb3-contrib RecurrentPPO and hgg's fused learner
+(:mod:`hgg.bench_learner`). Each figure is the best of several repeats, which filters out
+interference from other processes; the load average at the start is printed beside it.
+Writes ``bench.md`` and ``bench.json`` to ``--out``.
+
+This is a measurement, not a test: it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _policy_actions(n: int, steps: int, seed: int = 0) -> np.ndarray:
+    """A fixed, smooth action sequence (so episodes last a realistic number of steps)."""
+    rng = np.random.default_rng(seed)
+    base = rng.uniform(-0.6, 0.6, size=(n, 2))
+    t = np.arange(steps)[:, None, None] / 40.0
+    return np.clip(base[None] * np.cos(t + base[None]), -1, 1).astype(np.float32)
+
+
+def bench_gym(steps: int = 400, repeats: int = 5) -> float:
+    """Best env-steps/s of the Gymnasium env made by ``gymnasium.make`` on "Optim"."""
+    import gymnasium as gym
+
+    import hgg  # noqa: F401  (registers the env)
+
+    env = gym.make("hgg/HypersonicGlide-v0", scenario="Optim")
+    acts = _policy_actions(1, steps)[:, 0]
+    env.reset(seed=0)
+    best = 0.0
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for k in range(steps):
+            _, _, term, trunc, _ = env.step(acts[k])
+            if term or trunc:
+                env.reset()
+        best = max(best, steps / (time.perf_counter() - t))
+    env.close()
+    return best
+
+
+def bench_vec(n: int, steps: int = 100, repeats: int = 5, parallel: bool = False) -> float:
+    """Best env-steps/s of :class:`GlideVecEnv` with ``n`` episodes (through ``step``)."""
+    from hgg.envs import GlideVecEnv
+
+    env = GlideVecEnv(n, "Optim", seed=0, parallel=parallel)
+    env.reset()
+    acts = _policy_actions(n, steps)
+    env.step(acts[0])  # compile / warm
+    best = 0.0
+    for _ in range(repeats):
+        t = time.perf_counter()
+        for k in range(steps):
+            env.step(acts[k])
+        best = max(best, n * steps / (time.perf_counter() - t))
+    return best
+
+
+def run_env_bench(quick: bool = False) -> list[dict[str, Any]]:
+    """Rows of the env table: name, N, steps/s, microseconds per env-step, ratio to gym."""
+    reps = 3 if quick else 7
+    gym_rate = bench_gym(steps=200 if quick else 400, repeats=reps)
+    rows: list[dict[str, Any]] = [
+        {"env": "gymnasium.make (1 episode)", "N": 1, "steps_per_s": gym_rate}
+    ]
+    for n in (1, 64, 256):
+        steps = 400 if n == 1 else (60 if n == 256 else 100)
+        rows.append(
+            {"env": "GlideVecEnv serial", "N": n, "steps_per_s": bench_vec(n, steps, reps)}
+        )
+    for n in (64, 256):
+        rows.append(
+            {
+                "env": f"GlideVecEnv threaded ({os.cpu_count()} cores)",
+                "N": n,
+                "steps_per_s": bench_vec(n, 60, reps, parallel=True),
+            }
+        )
+    for r in rows:
+        r["us_per_env_step"] = 1e6 / r["steps_per_s"]
+        r["ratio_to_gym"] = r["steps_per_s"] / gym_rate
+    return rows
+
+
+def _markdown(rows: list[dict[str, Any]], cols: list[str]) -> str:
+    head = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
+    body = ""
+    for r in rows:
+        cells = []
+        for c in cols:
+            v = r.get(c, "")
+            cells.append(f"{v:,.1f}" if isinstance(v, float) else str(v))
+        body += "| " + " | ".join(cells) + " |\n"
+    return head + body
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmarks and write the tables."""
+    parser = argparse.ArgumentParser(prog="python -m hgg.bench", description=__doc__)
+    parser.add_argument("--out", default="bench_out", help="output folder")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument("--no-learner", action="store_true", help="skip the learner benchmark")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    load = os.getloadavg()[0]
+    header = (
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}; load average at start {load:.2f}"
+    )
+    print(header, flush=True)
+    env_rows = run_env_bench(args.quick)
+    text = "# hgg benchmark\n\n" + header + "\n\n## Environments (Optim)\n\n"
+    text += _markdown(env_rows, ["env", "N", "steps_per_s", "us_per_env_step", "ratio_to_gym"])
+    print(text, flush=True)
+    result: dict[str, Any] = {"machine": header, "env": env_rows}
+    if not args.no_learner:
+        try:
+            from hgg import bench_learner
+        except ImportError as exc:  # pragma: no cover - the learner bench ships with hgg
+            print(f"learner benchmark unavailable: {exc}")
+        else:
+            learn_rows = bench_learner.run()
+            result["learner"] = learn_rows
+            cols = list(learn_rows[0].keys()) if learn_rows else []
+            part = "\n## Learners (RecurrentPPO, 64 envs, one process, one torch thread)\n\n"
+            part += _markdown(learn_rows, cols)
+            print(part, flush=True)
+            text += part
+    (out / "bench.md").write_text(text)
+    (out / "bench.json").write_text(json.dumps(result, indent=2))
+    print(f"wrote {out / 'bench.md'}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
