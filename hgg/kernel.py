@@ -25,7 +25,6 @@ import numpy as np
 from numba import njit, prange
 
 from hgg.core._jit import FASTMATH, jit
-
 from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
 from hgg.core.constraints import dynamic_pressure, heating_rate, load

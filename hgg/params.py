@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
-from typing import Any, Mapping
+from typing import Any
 
 __all__ = [
     "Earth",
@@ -317,14 +318,14 @@ class Scenario:
 
     def __post_init__(self) -> None:
         kinds = (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation)
-        for section, kind in zip(_SECTIONS, kinds):
+        for section, kind in zip(_SECTIONS, kinds, strict=True):
             value = getattr(self, section)
             _check(
                 isinstance(value, kind),
                 f"Scenario.{section} must be a {kind.__name__}, got {type(value).__name__}",
             )
 
-    def replace(self, **overrides: Any) -> "Scenario":
+    def replace(self, **overrides: Any) -> Scenario:
         """Return a copy with fields overridden; see :func:`apply_overrides`."""
         return apply_overrides(self, overrides)
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -70,7 +70,7 @@ class Episode:
     act_noise: np.ndarray | None = None
     obs_noise: np.ndarray | None = None
 
-    def replace(self, **kw: object) -> "Episode":
+    def replace(self, **kw: object) -> Episode:
         """A copy with fields replaced."""
         return dataclasses.replace(self, **kw)  # type: ignore[arg-type]
 

@@ -28,7 +28,8 @@ SN=1-E          SN=1 likewise
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from hgg.params import (
     Actuator,

@@ -7,7 +7,8 @@ are deterministic for a given machine; they differ from strict IEEE evaluation a
 
 from __future__ import annotations
 
-from typing import Any, Callable, TypeVar
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from numba import njit
 
@@ -18,4 +19,4 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def jit(f: F) -> F:
     """Compile ``f`` in nopython mode with the project's cache and fast-math settings."""
-    return njit(cache=True, fastmath=FASTMATH)(f)  # type: ignore[no-any-return]
+    return njit(cache=True, fastmath=FASTMATH)(f)  # type: ignore[return-value]

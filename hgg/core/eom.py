@@ -15,6 +15,7 @@ test suite checks this against the inertial-frame angular momentum of a ballisti
 from __future__ import annotations
 
 import numpy as np
+
 from hgg.core._jit import jit
 
 

@@ -8,6 +8,7 @@ Local frames are East-North-Up (ENU) at the point named.
 from __future__ import annotations
 
 import numpy as np
+
 from hgg.core._jit import jit
 
 
