@@ -41,13 +41,13 @@ def _check(cond: bool, msg: str) -> None:
 
 
 def _finite(obj: Any) -> None:
-    """Refuse NaN or infinite numbers in any float field (infinity allowed where documented)."""
+    """Refuse NaN or infinite numbers in any numeric field."""
     for f in fields(obj):
         v = getattr(obj, f.name)
         vals = v if isinstance(v, tuple) else (v,)
         for x in vals:
-            if isinstance(x, float) and math.isnan(x):
-                raise ParameterError(f"{type(obj).__name__}.{f.name} is NaN")
+            if isinstance(x, float) and not math.isfinite(x):
+                raise ParameterError(f"{type(obj).__name__}.{f.name} = {v!r} is not finite")
 
 
 def _range(obj: Any, name: str, lo_bound: float | None = None) -> None:
@@ -171,7 +171,8 @@ class Mission:
         target_alt_m: target altitude h_targ [m].
         target_speed_mps: target speed V_targ [m/s].
         vref_tau_m: distance scale tau of the reference speed profile, Eq. 18a [m].
-        max_time_s: flight time after which an episode is truncated [s].
+        max_time_s: flight time at which an episode is truncated; a whole number of guidance
+            periods [s].
     """
 
     range_m: float = 8000.0e3
@@ -324,6 +325,13 @@ class Scenario:
                 isinstance(value, kind),
                 f"Scenario.{section} must be a {kind.__name__}, got {type(value).__name__}",
             )
+        steps = self.mission.max_time_s / self.simulation.guidance_period_s
+        _check(
+            abs(steps - round(steps)) < 1e-9,
+            f"Mission.max_time_s = {self.mission.max_time_s} must be a whole number of guidance "
+            f"periods ({self.simulation.guidance_period_s} s): episodes are truncated at the "
+            "end of a guidance step",
+        )
 
     def replace(self, **overrides: Any) -> Scenario:
         """Return a copy with fields overridden; see :func:`apply_overrides`."""

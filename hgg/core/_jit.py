@@ -3,18 +3,40 @@
 Fast-math is limited to flags that keep NaN and infinity semantics (no ``nnan``/``ninf``):
 fused multiply-add, reciprocal and reassociation, approximate library functions. Results
 are deterministic for a given machine; they differ from strict IEEE evaluation at round-off.
+
+numba checks a cached function against its own source file only, so an edit to
+``hgg/core/eom.py`` would leave a cached kernel running the old physics. The cache therefore
+lives in a folder named after a hash of every compiled source file (``hgg/core/*.py`` and
+``hgg/kernel.py``): any edit starts a fresh cache. ``NUMBA_CACHE_DIR`` set by the user wins.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any, TypeVar
+import hashlib
+import os
+from pathlib import Path
+from typing import Any, Callable, TypeVar
 
+import numba
 from numba import njit
 
 FASTMATH = {"contract", "arcp", "nsz", "afn", "reassoc"}
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _source_hash() -> str:
+    pkg = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256(numba.__version__.encode())
+    for path in sorted(pkg.joinpath("core").glob("*.py")) + [pkg / "kernel.py"]:
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    _base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    numba.config.CACHE_DIR = str(_base / "hgg" / "numba" / _source_hash())
 
 
 def jit(f: F) -> F:

@@ -28,14 +28,19 @@ __all__ = ["GlideVecEnv"]
 class GlideVecEnv(VecEnv):
     """N independent ``hgg/HypersonicGlide-v0`` episodes stepped together, compiled.
 
-    Same scenarios, dynamics, observation, reward and info as
-    :class:`hgg.envs.GlideEnv` wrapped by :func:`hgg.envs.make_env`, and the same episodes:
+    Same scenarios, dynamics, observation and reward as :class:`hgg.envs.GlideEnv` wrapped
+    by :func:`hgg.envs.make_env`, and the same episodes:
     env ``i`` owns a NumPy generator seeded like a Gymnasium env's ``reset(seed=seed + i)``
     and draws from it through the same functions, in the same order. Follows SB3's
     conventions: an ended episode is reset at once, its last observation is in
     ``info["terminal_observation"]``, ``info["TimeLimit.truncated"]`` marks truncation, and
     ``info["episode"]`` holds ``r`` (return), ``l`` (length) and ``t`` (wall time) as
     SB3's ``Monitor`` would write, so no ``Monitor`` wrapper is needed.
+
+    Info is kept lean for speed: on a step where an env's episode goes on, its info dict is
+    empty (no per-step ``state`` or ``path``; read ``env.sim`` or call
+    ``env_method("state_info")`` when needed); when it ends, the info holds the same terminal
+    metrics as :class:`~hgg.envs.GlideEnv`'s. ``reset_infos`` hold ``state``.
 
     Args:
         num_envs: number of episodes N.
