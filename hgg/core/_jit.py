@@ -36,7 +36,7 @@ def _source_hash() -> str:
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
     _base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    numba.config.CACHE_DIR = str(_base / "hgg" / "numba" / _source_hash())
+    numba.config.CACHE_DIR = str(_base / "hgg" / "numba" / _source_hash())  # type: ignore[attr-defined]
 
 
 def jit(f: F) -> F:
