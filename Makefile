@@ -11,7 +11,7 @@ SEED    ?= 0
 EPISODES ?= 5000
 WORKERS ?= 2
 
-.PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr \
+.PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr bench-eval \
         reference figures tables bench-train clean
 
 $(STAMP): pyproject.toml
@@ -50,18 +50,21 @@ tensorboard: $(STAMP)
 	$(BIN)/tensorboard --logdir runs
 
 eval-all: $(STAMP)  ## Tables 7, 8 (and 10, 11) with the shipped policy, figures, results page
-	$(BIN)/hgg eval-all --episodes $(EPISODES) --workers $(WORKERS) --out results
+	$(BIN)/hgg eval-all --episodes $(EPISODES) --workers $(WORKERS) --out results --page docs/results.md
 
-eval-lqr: $(STAMP)
-	$(BIN)/hgg eval-lqr --episodes $(EPISODES) --out results
+bench-eval: $(STAMP)  ## time 10 scenarios x 5000 episodes (target <= 300 s on 2 cores)
+	$(BIN)/hgg eval --benchmark --controller bench --episodes $(EPISODES) --workers $(WORKERS)
+
+eval-lqr: $(STAMP)  ## Tables 10, 11: the LQR (and the policy) on the -E cases
+	$(BIN)/hgg eval-lqr --episodes $(EPISODES) --workers $(WORKERS) --with-policy --out results
 
 reference: $(STAMP)  ## re-solve the optimal reference trajectories (CasADi/IPOPT)
 	$(BIN)/hgg reference
 
-figures: $(STAMP)
+figures: $(STAMP)  ## redraw Figs. 4-8 from results/ and runs/
 	$(BIN)/hgg figures --results results
 
-tables: $(STAMP)
+tables: $(STAMP)  ## rebuild the tables and docs/results.md from results/
 	$(BIN)/hgg tables --results results --page docs/results.md
 
 clean:

@@ -135,12 +135,26 @@ def sample_initial_conditions(rng: np.random.Generator, s: Scenario, ep: Episode
     Draw order: altitude, speed, longitude, latitude, flight-path angle, heading error,
     target latitude. The target longitude is then solved for the mission range and the
     heading set along the great circle plus the heading error.
+
+    A target latitude more than the mission range (as an arc) away from the start latitude
+    has no point at that range; the target latitude is therefore drawn from the part of its
+    range within reach, ``[lat0 - c, lat0 + c]`` with c = range / R_E. For the paper's
+    8000 km missions (c = 71.9 deg, latitudes within +-30 deg) that is the whole range; for
+    "Short" (6500 km, c = 58.4 deg) it trims targets a start at 30 deg north cannot reach.
     """
     m = s.mission
     alt, speed = _u(rng, m.alt_init_m), _u(rng, m.speed_init_mps)
     lon, lat = _u(rng, m.lon_init_deg), _u(rng, m.lat_init_deg)
     fpa, herr = _u(rng, m.fpa_init_deg), _u(rng, m.heading_err_init_deg)
-    tlat = _u(rng, m.target_lat_deg)
+    reach = math.degrees(m.range_m / s.earth.radius_m) - 1e-6
+    lo = max(m.target_lat_deg[0], lat - reach)
+    hi = min(m.target_lat_deg[1], lat + reach)
+    if lo > hi:
+        raise ParameterError(
+            f"no target latitude in Mission.target_lat_deg = {m.target_lat_deg} lies within "
+            f"{m.range_m:.0f} m of the start latitude {lat:.3f} deg"
+        )
+    tlat = _u(rng, (lo, hi))
     return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat))
 
 

@@ -238,6 +238,22 @@ def test_sampled_missions_start_at_d_init(name, d_init, gc_distance, gc_bearing,
         assert abs(herr) <= 0.1 * D2R + 1e-9
 
 
+def test_short_missions_from_high_latitudes_are_all_feasible():
+    # At 6500 km (58.4 deg of arc) a start at 30 deg north cannot reach a target at 30 deg
+    # south; the sampler must draw the target latitude within reach rather than fail.
+    s = get_scenario("Short")
+    reach = 6500e3 / RE / D2R
+    starts = 0
+    for seed in range(6000):
+        rng, _ = seeding.np_random(seed)
+        ep = sample_episode(rng, s)
+        lat0, tlat = ep.state0[2] / D2R, ep.target_lat / D2R
+        assert -30.0 <= tlat <= 30.0
+        assert abs(tlat - lat0) <= reach
+        starts += lat0 > 29.0
+    assert starts > 0  # the corner that used to fail was sampled
+
+
 def test_nominal_episode_of_ideal():
     ep = nominal_episode(get_scenario("Ideal"))
     R, lon, lat, V, gamma, psi, alpha, sigma = ep.state0

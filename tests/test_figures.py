@@ -1,0 +1,86 @@
+"""Figures 4-8 are drawn from saved results (PNG and PDF), and tolerate missing inputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hgg import figures
+from hgg.cli import main as cli_main
+
+
+def synthetic_trajectory(n=120):
+    t = np.arange(n) * 5.0
+    return pd.DataFrame({
+        "scenario": "Optim", "t": t, "alt_m": np.linspace(100e3, 25e3, n),
+        "V": np.linspace(7450, 1500, n), "psi_err": 0.05 * np.sin(t / 100),
+        "gamma_err": 0.01 * np.cos(t / 80), "v_err_mps": 100 + 10 * np.sin(t / 50),
+        "alpha": np.radians(np.clip(40 - t / 20, 5, 40)), "sigma": np.radians(60 * np.sin(t / 200)),
+        "range_m": np.linspace(8000e3, 0, n), "theta": np.radians(np.linspace(25, 97, n)),
+        "phi": np.zeros(n), "target_theta": np.radians(97.0), "target_phi": 0.0,
+        "heating_w_m2": 1e6 + 5e5 * np.sin(t / 300), "dyn_pressure_pa": np.linspace(100, 3e4, n),
+        "load_mps2": np.linspace(1, 40, n),
+    })
+
+
+def synthetic_episodes(n=200):
+    rng = np.random.default_rng(0)
+    return pd.DataFrame({"scenario": "Optim", "miss_north_m": rng.normal(0, 40, n),
+                         "miss_east_m": rng.normal(20, 30, n), "alt_err_m": rng.normal(0, 90, n),
+                         "speed_err_mps": rng.normal(0, 40, n)})
+
+
+def _written(paths, stem):
+    got = {p.name for p in paths}
+    assert {f"{stem}.png", f"{stem}.pdf"} <= got
+    for p in paths:
+        assert p.stat().st_size > 1000
+
+
+def test_fig6_fig7_fig8(tmp_path):
+    _written(figures.fig6_accuracy(synthetic_episodes(), tmp_path / "fig6"), "fig6")
+    _written(figures.fig7_trajectory(synthetic_trajectory(), tmp_path / "fig7"), "fig7")
+    _written(figures.fig8_constraints(synthetic_trajectory(), tmp_path / "fig8"), "fig8")
+    assert (tmp_path / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "fig8.pdf").read_bytes()[:4] == b"%PDF"
+    assert not [p for p in tmp_path.iterdir() if ".tmp" in p.name]
+
+
+def _event_file(logdir, tags):
+    tb = pytest.importorskip("torch.utils.tensorboard")
+    w = tb.SummaryWriter(str(logdir))
+    for step in range(0, 50000, 5000):
+        for tag in tags:
+            w.add_scalar(tag, 100.0 + step / 1000.0, step)
+    w.close()
+
+
+def test_learning_curves_from_tensorboard(tmp_path):
+    run = tmp_path / "runs" / "ppo_1"
+    _event_file(run, ["rollout/ep_rew_mean", "rollout/ep_len_mean", "hgg/reward_min",
+                      "hgg/reward_std", "hgg/ep_len_max", "hgg/miss_mean", "hgg/miss_max",
+                      "train/loss"])
+    sc = figures.read_scalars(run)
+    assert len(sc["rollout/ep_rew_mean"]) == 10
+    paths = figures.fig4_fig5_learning(run, tmp_path / "out")
+    _written(paths, "fig4_reward")
+    _written(paths, "fig5_miss")
+    # unknown tags only: nothing drawn, no error
+    other = tmp_path / "runs2" / "x"
+    _event_file(other, ["train/loss"])
+    assert figures.fig4_fig5_learning(other, tmp_path / "out2") == []
+    assert figures.find_event_dirs(tmp_path / "runs") == [run]
+
+
+def test_make_figures_from_results_folder(tmp_path):
+    res = tmp_path / "results"
+    (res / "policy").mkdir(parents=True)
+    synthetic_episodes().to_csv(res / "policy" / "episodes.csv", index=False)
+    synthetic_trajectory().to_csv(res / "policy" / "trajectory.csv", index=False)
+    rc = cli_main(["figures", "--results", str(res), "--logdir", str(tmp_path / "none")])
+    assert rc == 0
+    names = {p.name for p in (res / "figures").iterdir()}
+    assert {"fig6_accuracy.png", "fig7_trajectory.pdf", "fig8_constraints.png"} <= names
+    assert cli_main(["figures", "--results", str(tmp_path / "nothing"),
+                     "--logdir", str(tmp_path / "none")]) == 1
