@@ -10,7 +10,8 @@ Array layout (all float64 unless said):
 * ``T`` (N,) int64 flight time in fine integration ticks (``dt / fine_factor``).
 * ``K`` (N,) int64 guidance steps taken.
 * ``P`` (N, NP) per-episode parameters, columns ``P_*`` below.
-* ``C`` (NC,) scenario constants, columns ``C_*``, built by :func:`scenario_constants`.
+* ``C`` (NC + 4 M,) scenario constants, columns ``C_*``, built by
+  :func:`scenario_constants`, followed by the M points of a reference profile if any.
 * ``ANOISE`` (N, Kmax, 2) actuator rate noise per guidance step [rad/s] (bank, AoA).
 * ``ONOISE`` (N, Kmax, 9) sensor scale-factor error per guidance step [-].
 * ``ACC`` (N, NA) per-episode accumulators, columns ``A_*``.
@@ -29,7 +30,14 @@ from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
 from hgg.core.constraints import dynamic_pressure, heating_rate, load
 from hgg.core.eom import state_rates
-from hgg.core.geometry import east_north, guidance, haversine, unit_vector
+from hgg.core.geometry import (
+    east_north,
+    guidance,
+    haversine,
+    unit_vector,
+    velocity_enu,
+    wrap_angle,
+)
 from hgg.core.integrator import make_rk4
 from hgg.params import Scenario
 
@@ -96,8 +104,12 @@ NP = 13
     C_BONUS,
     C_R_LIM,
     C_H_LIM,
-) = range(38)
-NC = 38
+    C_PROFILE_N,
+) = range(39)
+NC = 39
+"""Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
+with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
+(ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""
 
 # accumulator columns
 (
@@ -158,6 +170,12 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     c[C_ENFORCE] = 1.0 if sim.enforce_constraints else 0.0
     # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim).
     c[C_BETA], c[C_BONUS], c[C_R_LIM], c[C_H_LIM] = -0.1, 20.0, 1000.0, 1000.0
+    if m.vref_profile:
+        from hgg.tracking import load_profile
+
+        prof = load_profile(m.vref_profile)
+        c[C_PROFILE_N] = prof.shape[0]
+        c = np.concatenate([c, prof.T.ravel()])
     return c
 
 
@@ -235,10 +253,30 @@ def _geometry(x, p, c, tlon, tlat):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _tracking_error(x, c, d, psi_err):  # type: ignore[no-untyped-def]
+    """Velocity error against a tabulated reference (paper Sec. V.C, tracking controller).
+
+    The reference speed, flight-path angle and heading offset from the great circle are
+    interpolated in the range to go ``d``; the heading reference is the great-circle heading
+    (psi - psi_err) plus that offset. Returns (psi_err, ve, vn, vu) against that reference.
+    """
+    m = int(c[C_PROFILE_N])
+    dg = c[NC : NC + m]
+    v_ref = np.interp(d, dg, c[NC + m : NC + 2 * m])
+    g_ref = np.interp(d, dg, c[NC + 2 * m : NC + 3 * m])
+    psi_ref = x[S_PSI] - psi_err + np.interp(d, dg, c[NC + 3 * m : NC + 4 * m])
+    ve, vn, vu = velocity_enu(x[S_V], x[S_GAMMA], x[S_PSI])
+    re, rn, ru = velocity_enu(v_ref, g_ref, psi_ref)
+    return wrap_angle(x[S_PSI] - psi_ref), ve - re, vn - rn, vu - ru
+
+
+@jit
 def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward."""
     tlon, tlat = _target(p, t_s)
     d, psi_err, _gerr, h_err, ve, vn, vu = _geometry(x, p, c, tlon, tlat)
+    if c[C_PROFILE_N] > 0:
+        psi_err, ve, vn, vu = _tracking_error(x, c, d, psi_err)
     raw = (ve, vn, vu, d, x[S_V], psi_err, h_err, x[S_ALPHA], x[S_SIGMA])
     for j in range(NOBS):
         out[j] = raw[j] * (1.0 + onoise[j])

@@ -173,6 +173,11 @@ class Mission:
         vref_tau_m: distance scale tau of the reference speed profile, Eq. 18a [m].
         max_time_s: flight time at which an episode is truncated; a whole number of guidance
             periods [s].
+        vref_profile: empty for the guidance law of Eqs. 15-18 (the paper's guidance
+            policy); otherwise the path of a reference profile (``.npz``, see
+            :mod:`hgg.tracking`) whose speed, flight-path angle and heading offset, tabulated
+            against range to go, replace the reference velocity field (the adaptive tracking
+            controller of Sec. V.C).
     """
 
     range_m: float = 8000.0e3
@@ -187,6 +192,7 @@ class Mission:
     target_speed_mps: float = 1500.0
     vref_tau_m: float = 2000.0e3
     max_time_s: float = 4000.0
+    vref_profile: str = ""
 
     def __post_init__(self) -> None:
         _finite(self)
@@ -204,6 +210,7 @@ class Mission:
         _check(self.target_speed_mps > 0, "Mission.target_speed_mps must be positive")
         _check(self.vref_tau_m > 0, "Mission.vref_tau_m must be positive")
         _check(0 < self.max_time_s < math.inf, "Mission.max_time_s must be positive and finite")
+        _check(isinstance(self.vref_profile, str), "Mission.vref_profile must be a path or ''")
 
 
 @dataclass(frozen=True)
@@ -363,6 +370,10 @@ def _coerce(section: str, name: str, old: Any, new: Any) -> Any:
         if isinstance(new, bool) or not isinstance(new, (int, float)):
             raise ParameterError(f"override {where}: expected a number, got {new!r}")
         return float(new)
+    if isinstance(old, str):
+        if not isinstance(new, str):
+            raise ParameterError(f"override {where}: expected a string, got {new!r}")
+        return new
     if isinstance(old, tuple):
         if isinstance(new, (int, float)) and not isinstance(new, bool):
             new = (new, new)[: len(old)] if len(old) == 2 else new
