@@ -1,0 +1,420 @@
+"""Saving and loading trained policies, and flying them as :class:`hgg.controllers.Controller`.
+
+Two on-disk forms are read by :func:`load_policy`:
+
+* an **exported policy folder** (what ``models/`` ships, a few tens of kB): ``policy.pt``
+  (the network's ``state_dict``, read with ``weights_only=True``), ``policy.json`` (policy
+  class as a dotted path, its keyword arguments as plain data, observation and action sizes)
+  and ``normalization.json`` (running mean and variance of the observations, clip and
+  epsilon, as ``VecNormalize`` applies them);
+* an **SB3 checkpoint** ``.zip`` written by ``RecurrentPPO.save``, with its
+  ``VecNormalize`` statistics beside it (``<name>_vecnormalize.pkl`` or ``vecnormalize.pkl``).
+
+:func:`export_policy` writes the first form from a model and its ``VecNormalize``.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from hgg.envs.vec import GlideVecEnv
+
+__all__ = [
+    "PolicyController",
+    "PolicyLoadError",
+    "SHIPPED_MODEL_DIR",
+    "export_policy",
+    "fly_episodes",
+    "load_policy",
+    "summarise_episodes",
+]
+
+#: the shipped policy (exported folder form)
+SHIPPED_MODEL_DIR = Path(__file__).resolve().parent.parent / "models" / "ppo_lstm_optim"
+
+OBS_DIM = 9
+ACT_DIM = 2
+
+
+class PolicyLoadError(RuntimeError):
+    """A policy file that is missing, unreadable or made for another problem."""
+
+
+class PolicyController:
+    """A recurrent SB3 policy flying a :class:`GlideVecEnv` batch, deterministically.
+
+    Applies the saved observation normalisation, keeps the recurrent state of each of the N
+    envs across calls and zeroes it where ``episode_start`` is set.
+
+    Args:
+        policy: a ``RecurrentActorCriticPolicy`` (or subclass), in eval mode on CPU.
+        obs_mean: (9,) running mean of the raw observations (SI units).
+        obs_var: (9,) running variance.
+        clip_obs: normalised observations are clipped to +-clip_obs.
+        epsilon: added to the variance before the square root.
+        name: label used in reports.
+    """
+
+    def __init__(
+        self,
+        policy: Any,
+        obs_mean: np.ndarray | None,
+        obs_var: np.ndarray | None,
+        clip_obs: float = 10.0,
+        epsilon: float = 1e-8,
+        name: str = "meta-RL",
+    ) -> None:
+        self.policy = policy
+        self.policy.set_training_mode(False)
+        self.name = name
+        self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
+        self.obs_std = None if obs_var is None else np.sqrt(np.asarray(obs_var) + epsilon)
+        self.clip_obs = float(clip_obs)
+        self._state: tuple[th.Tensor, th.Tensor] | None = None
+        self._n = 0
+
+    def reset(self, num_envs: int) -> None:
+        """Zero the recurrent state of ``num_envs`` new episodes."""
+        shape = self.policy.lstm_hidden_state_shape
+        zeros = th.zeros((shape[0], num_envs, shape[2]), dtype=th.float32)
+        self._state = (zeros, zeros.clone())
+        self._n = num_envs
+
+    def normalise(self, obs: np.ndarray) -> np.ndarray:
+        """Observations as the network saw them in training (float32)."""
+        if self.obs_mean is None or self.obs_std is None:
+            return np.asarray(obs, dtype=np.float32)
+        z = (np.asarray(obs, dtype=np.float64) - self.obs_mean) / self.obs_std
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def act(
+        self, obs: np.ndarray, env: GlideVecEnv | None, episode_start: np.ndarray
+    ) -> np.ndarray:
+        """Deterministic actions (N, 2) in [-1, 1] for raw observations (N, 9)."""
+        obs = np.asarray(obs)
+        if obs.ndim != 2 or obs.shape[1] != OBS_DIM:
+            raise ValueError(f"expected observations of shape (N, {OBS_DIM}), got {obs.shape}")
+        if self._state is None or self._n != obs.shape[0]:
+            self.reset(obs.shape[0])
+        assert self._state is not None
+        x = th.as_tensor(self.normalise(obs))
+        starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(-1))
+        with th.no_grad():
+            dist, self._state = self.policy.get_distribution(x, self._state, starts)
+            actions = dist.get_actions(deterministic=True)
+        return np.clip(actions.numpy(), -1.0, 1.0)
+
+
+# -- export / load ---------------------------------------------------------------------------
+def _plain(value: Any) -> Any:
+    """A JSON-able form of policy keyword arguments (classes become dotted paths)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, type):
+        return f"{value.__module__}.{value.__qualname__}"
+    return value
+
+
+def export_policy(model: Any, vec_normalize: Any, out_dir: str | Path, extra: dict | None = None) -> Path:
+    """Write a model's policy and observation statistics as an exported policy folder.
+
+    Args:
+        model: a trained ``RecurrentPPO``.
+        vec_normalize: its ``VecNormalize`` (or ``None`` when observations were not scaled).
+        out_dir: folder to write (created).
+        extra: more JSON-able facts to store in ``policy.json`` (e.g. training steps).
+
+    Returns:
+        The folder.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    policy = model.policy
+    th.save({k: v.detach().cpu() for k, v in policy.state_dict().items()}, out / "policy.pt")
+    cls = type(policy)
+    meta = {
+        "format": "hgg-policy-1",
+        "policy_class": f"{cls.__module__}.{cls.__qualname__}",
+        "policy_kwargs": _plain(dict(model.policy_kwargs)),
+        "obs_dim": int(np.prod(model.observation_space.shape)),
+        "act_dim": int(np.prod(model.action_space.shape)),
+        "num_timesteps": int(model.num_timesteps),
+        **(extra or {}),
+    }
+    (out / "policy.json").write_text(json.dumps(meta, indent=2) + "\n")
+    norm: dict[str, Any] = {"norm_obs": False}
+    if vec_normalize is not None and getattr(vec_normalize, "norm_obs", False):
+        rms = vec_normalize.obs_rms
+        norm = {
+            "norm_obs": True,
+            "mean": np.asarray(rms.mean, dtype=float).tolist(),
+            "var": np.asarray(rms.var, dtype=float).tolist(),
+            "count": float(rms.count),
+            "clip_obs": float(vec_normalize.clip_obs),
+            "epsilon": float(vec_normalize.epsilon),
+        }
+    (out / "normalization.json").write_text(json.dumps(norm, indent=2) + "\n")
+    return out
+
+
+def _build_policy(cls_path: str, kwargs: dict[str, Any], obs_dim: int, act_dim: int) -> Any:
+    from gymnasium import spaces
+
+    from hgg.config import import_dotted
+
+    try:
+        cls = import_dotted(cls_path)
+    except ImportError as exc:
+        raise PolicyLoadError(f"policy class {cls_path!r} cannot be imported: {exc}") from None
+    obs_space = spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float32)
+    act_space = spaces.Box(-1.0, 1.0, shape=(act_dim,), dtype=np.float32)
+    try:
+        return cls(obs_space, act_space, lambda _: 0.0, **kwargs)
+    except (TypeError, ValueError, ImportError) as exc:
+        raise PolicyLoadError(f"cannot build the policy network described ({exc})") from None
+
+
+def _check_sizes(obs_dim: int, act_dim: int, where: Path) -> None:
+    if obs_dim != OBS_DIM or act_dim != ACT_DIM:
+        raise PolicyLoadError(
+            f"{where}: policy was saved for observation size {obs_dim} and action size "
+            f"{act_dim}; hgg-HypersonicGlide-v0 has {OBS_DIM} and {ACT_DIM}"
+        )
+
+
+def _load_folder(path: Path) -> PolicyController:
+    missing = [n for n in ("policy.pt", "policy.json") if not (path / n).is_file()]
+    if missing:
+        raise PolicyLoadError(f"{path}: not a policy folder (missing {', '.join(missing)})")
+    try:
+        meta = json.loads((path / "policy.json").read_text())
+        norm_file = path / "normalization.json"
+        norm = json.loads(norm_file.read_text()) if norm_file.is_file() else {"norm_obs": False}
+    except (OSError, ValueError) as exc:
+        raise PolicyLoadError(f"{path}: unreadable policy metadata: {exc}") from None
+    try:
+        obs_dim, act_dim = int(meta["obs_dim"]), int(meta["act_dim"])
+        cls_path, kwargs = meta["policy_class"], dict(meta.get("policy_kwargs") or {})
+    except (KeyError, TypeError, ValueError) as exc:
+        raise PolicyLoadError(f"{path}/policy.json: missing or bad field {exc}") from None
+    _check_sizes(obs_dim, act_dim, path)
+    try:
+        state = th.load(path / "policy.pt", map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many kinds for a damaged file
+        raise PolicyLoadError(f"{path}/policy.pt: corrupt or not a torch state dict ({exc})") from None
+    policy = _build_policy(cls_path, kwargs, obs_dim, act_dim)
+    try:
+        policy.load_state_dict(state)
+    except (RuntimeError, TypeError, AttributeError) as exc:
+        raise PolicyLoadError(
+            f"{path}/policy.pt does not match the network described in policy.json: {exc}"
+        ) from None
+    mean = var = None
+    clip, eps = 10.0, 1e-8
+    if norm.get("norm_obs"):
+        mean, var = np.asarray(norm["mean"], float), np.asarray(norm["var"], float)
+        clip, eps = float(norm.get("clip_obs", 10.0)), float(norm.get("epsilon", 1e-8))
+        if mean.shape != (obs_dim,) or var.shape != (obs_dim,):
+            raise PolicyLoadError(f"{path}/normalization.json: statistics of the wrong size")
+    return PolicyController(policy, mean, var, clip, eps, name=f"meta-RL ({path.name})")
+
+
+def _vecnormalize_beside(zip_path: Path) -> Path | None:
+    stem = zip_path.with_suffix("")
+    for cand in (
+        Path(f"{stem}_vecnormalize.pkl"),
+        zip_path.parent / "vecnormalize.pkl",
+        zip_path.parent.parent / "vecnormalize.pkl",
+    ):
+        if cand.is_file():
+            return cand
+    return None
+
+
+def _load_zip(path: Path) -> PolicyController:
+    if not zipfile.is_zipfile(path):
+        raise PolicyLoadError(f"{path}: corrupt checkpoint (not a zip archive)")
+    from sb3_contrib import RecurrentPPO
+
+    try:
+        model = RecurrentPPO.load(path, device="cpu")
+    except Exception as exc:  # a damaged archive fails in many places inside SB3 / torch
+        raise PolicyLoadError(f"{path}: corrupt or incompatible checkpoint ({exc})") from None
+    obs_dim = int(np.prod(model.observation_space.shape or ()))
+    act_dim = int(np.prod(model.action_space.shape or ()))
+    _check_sizes(obs_dim, act_dim, path)
+    mean = var = None
+    clip, eps = 10.0, 1e-8
+    stats = _vecnormalize_beside(path)
+    if stats is not None:
+        try:
+            with open(stats, "rb") as f:
+                vn = pickle.load(f)
+        except Exception as exc:
+            raise PolicyLoadError(f"{stats}: unreadable normalisation statistics ({exc})") from None
+        if getattr(vn, "norm_obs", False):
+            mean, var = vn.obs_rms.mean, vn.obs_rms.var
+            clip, eps = vn.clip_obs, vn.epsilon
+            if np.shape(mean) != (obs_dim,):
+                raise PolicyLoadError(f"{stats}: statistics of the wrong size")
+    return PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})")
+
+
+def load_policy(path: str | Path | None = None) -> PolicyController:
+    """Load a trained policy as a deterministic, batched, recurrent controller.
+
+    Args:
+        path: an exported policy folder, an SB3 checkpoint ``.zip`` (its
+            ``VecNormalize`` statistics beside it), or a run folder (its best or last
+            policy). ``None``: the policy shipped under ``models/``.
+
+    Returns:
+        A :class:`PolicyController` (implements :class:`hgg.controllers.Controller`).
+
+    Raises:
+        PolicyLoadError: missing or corrupt files, or a policy for another observation size.
+    """
+    p = SHIPPED_MODEL_DIR if path is None else Path(path)
+    if not p.exists():
+        raise PolicyLoadError(f"{p}: no such policy file or folder")
+    if p.is_dir():
+        if (p / "policy.json").exists() or (p / "policy.pt").exists():
+            return _load_folder(p)
+        for sub in ("best", "final"):
+            if (p / sub / "policy.json").exists():
+                return _load_folder(p / sub)
+        zips = sorted((p / "checkpoints").glob("*.zip")) if (p / "checkpoints").is_dir() else []
+        if zips:
+            return _load_zip(zips[-1])
+        raise PolicyLoadError(f"{p}: no policy found (policy.json, best/, final/ or checkpoints/)")
+    if p.suffix == ".zip":
+        return _load_zip(p)
+    raise PolicyLoadError(f"{p}: not a policy folder or an SB3 .zip checkpoint")
+
+
+# -- flying episodes --------------------------------------------------------------------------
+def fly_episodes(
+    controller: Any,
+    n_episodes: int,
+    scenario: Any = "Optim",
+    seed: int = 10_000_000,
+    overrides: dict | None = None,
+    enforce_constraints: bool | None = False,
+) -> list[dict[str, Any]]:
+    """Fly exactly one episode in each of ``n_episodes`` envs and return their end infos.
+
+    Env ``i`` is seeded ``seed + i``; training runs use seeds below 1,000,000, so the
+    default (10,000,000 and up) gives episodes never seen in training.
+
+    Args:
+        controller: a :class:`hgg.controllers.Controller`.
+        n_episodes: number of episodes (one per env).
+        scenario: scenario name.
+        seed: seed of the first env.
+        overrides: scenario parameter overrides.
+        enforce_constraints: False (default, as the paper's tests): path constraints are
+            monitored, not enforced; ``None``: the scenario's setting (True: training).
+
+    Returns:
+        One info dict per episode (``miss_m``, ``success``, ``violation``, ...), in env order.
+    """
+    env = GlideVecEnv(n_episodes, scenario, overrides, enforce_constraints, seed=seed)
+    try:
+        obs = env.reset()
+        controller.reset(n_episodes)
+        starts = np.ones(n_episodes, dtype=bool)
+        results: list[dict[str, Any] | None] = [None] * n_episodes
+        left = n_episodes
+        while left:
+            actions = controller.act(obs, env, starts)
+            obs, _r, dones, infos = env.step(actions)
+            for i in np.flatnonzero(dones):
+                if results[i] is None:
+                    info = dict(infos[i])
+                    info.pop("terminal_observation", None)
+                    results[i] = info
+                    left -= 1
+            starts = dones
+    finally:
+        env.close()
+    return [r for r in results if r is not None]
+
+
+def summarise_episodes(infos: list[dict[str, Any]]) -> dict[str, float]:
+    """Success, violation and error statistics of a list of end-of-episode infos.
+
+    Returns:
+        ``episodes``, ``success_rate``, ``violation_rate``, ``miss_mean_m``, ``miss_std_m``,
+        ``miss_max_m``, ``alt_err_mean_m`` / ``_max_m`` (absolute), ``speed_err_mean_mps`` /
+        ``_max_mps`` (absolute), ``miss_closest_mean_m`` / ``_max_m`` (closest approach,
+        where the infos have it), and violation rates per constraint.
+    """
+    miss = np.array([i["miss_m"] for i in infos], dtype=float)
+    alt = np.abs(np.array([i["alt_err_m"] for i in infos], dtype=float))
+    spd = np.abs(np.array([i["speed_err_mps"] for i in infos], dtype=float))
+    out = {
+        "episodes": float(len(infos)),
+        "success_rate": float(np.mean([bool(i["success"]) for i in infos])),
+        "violation_rate": float(np.mean([bool(i["violation"]) for i in infos])),
+        "miss_mean_m": float(miss.mean()),
+        "miss_std_m": float(miss.std()),
+        "miss_max_m": float(miss.max()),
+        "alt_err_mean_m": float(alt.mean()),
+        "alt_err_max_m": float(alt.max()),
+        "speed_err_mean_mps": float(spd.mean()),
+        "speed_err_max_mps": float(spd.max()),
+    }
+    if all("miss_closest_m" in i for i in infos):
+        close = np.array([i["miss_closest_m"] for i in infos], dtype=float)
+        out["miss_closest_mean_m"] = float(close.mean())
+        out["miss_closest_max_m"] = float(close.max())
+    for key in ("heating", "dyn_pressure", "load"):
+        out[f"violation_{key}_rate"] = float(
+            np.mean([bool(i.get("violations", {}).get(key, False)) for i in infos])
+        )
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m hgg.policy_io``: evaluate a policy on fresh episodes, print a JSON summary."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description="deterministic evaluation of a trained policy")
+    ap.add_argument("--policy", default=None, help="policy folder / .zip / run (default: shipped)")
+    ap.add_argument("--episodes", type=int, default=2000)
+    ap.add_argument("--scenario", default="Optim")
+    ap.add_argument("--seed", type=int, default=10_000_000, help="seed of the first episode")
+    ap.add_argument("--batch", type=int, default=500, help="episodes flown together")
+    ap.add_argument("--out", default=None, help="also write the summary to this JSON file")
+    a = ap.parse_args(argv)
+    th.set_num_threads(1)
+    ctrl = load_policy(a.policy)
+    infos: list[dict[str, Any]] = []
+    for start in range(0, a.episodes, a.batch):
+        n = min(a.batch, a.episodes - start)
+        infos += fly_episodes(ctrl, n, a.scenario, seed=a.seed + start)
+    summary: dict[str, Any] = {
+        "policy": str(a.policy or SHIPPED_MODEL_DIR),
+        "scenario": a.scenario,
+        "seeds": [a.seed, a.seed + a.episodes - 1],
+        "enforce_constraints": False,
+        **summarise_episodes(infos),
+    }
+    text = json.dumps(summary, indent=2)
+    print(text)
+    if a.out:
+        Path(a.out).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,88 @@
+"""Zoo-style YAML configs: the shipped ones load; bad keys and types are named in the error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hgg.config import ConfigError, load_config, parse_config
+
+ROOT = Path(__file__).resolve().parent.parent
+MAIN = ROOT / "zoo_configs" / "ppo_lstm_optim.yml"
+ENV = "hgg/HypersonicGlide-v0"
+
+
+def _block() -> dict:
+    return yaml.safe_load(MAIN.read_text())[ENV]
+
+
+@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_gru_optim.yml"])
+def test_shipped_configs_load(name: str) -> None:
+    cfg = load_config(ROOT / "zoo_configs" / name)
+    assert cfg.n_envs == 64
+    assert cfg.algo_kwargs["n_steps"] * cfg.n_envs == 16384
+    assert cfg.env_kwargs["scenario"] == "Optim"
+    assert cfg.normalize == {"norm_obs": True, "norm_reward": True}
+    assert cfg.policy.__name__ in ("FusedLstmPolicy", "FusedGruPolicy")
+    names = [n for n, _c, _k in cfg.callbacks]
+    assert "callbacks.kl_servo.KLServoCallback" in names
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (lambda b: b.update(n_stepz=3), "n_stepz"),
+        (lambda b: b.update(n_steps="many"), "n_steps"),
+        (lambda b: b.update(learning_rate="1e-3"), "learning_rate"),
+        (lambda b: b.update(n_envs=True), "n_envs"),
+        (lambda b: b["policy_kwargs"].update(lstm_size=3), "policy_kwargs.lstm_size"),
+        (lambda b: b["policy_kwargs"].update(lstm_hidden_size=4.5), "policy_kwargs.lstm_hidden_size"),
+        (lambda b: b["policy_kwargs"].update(activation_fn="swishy"), "policy_kwargs.activation_fn"),
+        (lambda b: b["env_kwargs"].update(scenery="Optim"), "env_kwargs.scenery"),
+        (lambda b: b.update(normalize={"norm_ob": True}), "normalize.norm_ob"),
+        (lambda b: b.update(callback=["callbacks.nope.Missing"]), "callback[0]"),
+        (lambda b: b.update(callback=[{"callbacks.kl_servo.KLServoCallback": {"kl_targ": 1}}]),
+         "callback[0].callbacks.kl_servo.KLServoCallback.kl_targ"),
+        (lambda b: b.pop("policy"), "policy"),
+        (lambda b: b.update(policy="hgg.policies.NoSuchPolicy"), "policy"),
+        (lambda b: b.update(batch_size=10**7), "batch_size"),
+    ],
+)
+def test_bad_key_or_type_names_the_key(edit, key: str) -> None:
+    block = _block()
+    edit(block)
+    with pytest.raises(ConfigError) as err:
+        parse_config({ENV: block}, source="bad.yml")
+    assert key in str(err.value)
+    assert "bad.yml" in str(err.value)
+
+
+def test_exponent_hint_for_yaml_text_numbers(tmp_path: Path) -> None:
+    text = MAIN.read_text().replace("learning_rate: 1.0e-3", "learning_rate: 1e-3")
+    p = tmp_path / "c.yml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=r"learning_rate.*1\.0e-3"):
+        load_config(p)
+
+
+def test_missing_file_invalid_yaml_and_missing_env(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="not found"):
+        load_config(tmp_path / "none.yml")
+    bad = tmp_path / "bad.yml"
+    bad.write_text("a: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(bad)
+    other = tmp_path / "other.yml"
+    other.write_text("CartPole-v1:\n  policy: MlpLstmPolicy\n  n_timesteps: 10\n")
+    with pytest.raises(ConfigError, match="no block for env id"):
+        load_config(other)
+
+
+def test_linear_schedule_string() -> None:
+    block = _block()
+    block["learning_rate"] = "lin_1.0e-3"
+    cfg = parse_config({ENV: block})
+    assert callable(cfg.algo_kwargs["learning_rate"])
+    assert cfg.algo_kwargs["learning_rate"](1.0) == pytest.approx(1e-3)

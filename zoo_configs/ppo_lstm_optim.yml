@@ -1,0 +1,39 @@
+# RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM.
+# Used by `make train` (hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0); the same
+# file works with
+#   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
+#       --conf-file zoo_configs/ppo_lstm_optim.yml
+# Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
+# Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 12000000
+  policy: hgg.policies.FusedLstmPolicy
+  # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
+  # reward scaling as well.
+  normalize: {norm_obs: true, norm_reward: true}
+  # 64 envs x 256 steps = 16384 steps, about 60-80 episodes per rollout (paper: ~60).
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: 1.0e-3
+  clip_range: 0.2
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch: {pi: [20], vf: [5]}
+    activation_fn: tanh
+  env_kwargs: {scenario: Optim}
+  callback:
+    - callbacks.episode_stats.EpisodeStatsCallback
+    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02}
+    - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
