@@ -15,8 +15,9 @@ episode a Gymnasium env produces after ``reset(seed=...)`` with::
     seed = 1_000_000_000 * (1 + S) + 10_000_000 * k(s) + j
 
 where ``k(s)`` is the position of ``s`` in :data:`hgg.scenarios.SCENARIOS` (new scenarios
-are appended, so positions are stable; a custom :class:`~hgg.params.Scenario` gets 90 plus
-a CRC of its name modulo 10). Training uses seeds below 10^9, so evaluation episodes are
+are appended, so positions are stable; a named scenario with overridden parameters keeps
+its name's position, so a parameter study flies the same draws; a :class:`~hgg.params.Scenario`
+of any other name gets 90 plus a CRC of its name modulo 10). Training uses seeds below 10^9, so evaluation episodes are
 never training episodes; scenarios get disjoint seed blocks of 10^7 episodes; different
 user seeds give disjoint blocks of 10^9.
 
@@ -109,11 +110,15 @@ class ModelMismatchError(ValueError):
 
 # -- seeds -------------------------------------------------------------------------------------
 def _scenario_index(s: str | Scenario) -> int:
-    """Position of a scenario in SCENARIOS; 90-99 for a custom scenario object."""
+    """Position of a scenario in SCENARIOS, by name; 90-99 for a scenario of another name.
+
+    A named scenario with overridden parameters keeps its name's seeds, so that a parameter
+    study flies the same initial conditions and draws as the named scenario.
+    """
     if isinstance(s, str):
         get_scenario(s)  # raises for an unknown name
         return list(SCENARIOS).index(s)
-    if SCENARIOS.get(s.name) == s:
+    if s.name in SCENARIOS:
         return list(SCENARIOS).index(s.name)
     return 90 + zlib.crc32(s.name.encode()) % 10
 
@@ -851,13 +856,31 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="scenario whose episode 0 is recorded for Figs. 7-8, or 'none'")
     p.add_argument("--benchmark", action="store_true",
                    help="time the evaluation and report episodes/s (writes bench.json)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a scenario parameter for every scenario flown (repeatable; "
+                   "VALUE is read as YAML, e.g. --set lag_s=2.0 --set "
+                   "vref_profile=models/tracking/ideal_profile.npz); seeds stay those of the "
+                   "named scenario")
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
+    """``["lag_s=2.0", ...]`` -> ``{"lag_s": 2.0}``; values are parsed as YAML scalars/lists."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise ValueError(f"--set expects NAME=VALUE, got {item!r}")
+        out[name.strip()] = yaml.safe_load(value)
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg eval``."""
-    scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
-    for s in scenarios:
-        get_scenario(s)
+    names = [s.strip() for s in args.scenarios.split(",") if s.strip()]
+    overrides = parse_overrides(args.set)
+    scenarios: list[Any] = [get_scenario(s, overrides) if overrides else s for s in names]
     spec = ControllerSpec(args.controller, args.model)
     if args.benchmark:
         res = benchmark(spec if args.controller != "bench" else None, scenarios,
