@@ -82,3 +82,17 @@ def test_bad_profiles_are_refused(tmp_path):
         load_profile(tmp_path / "short.npz")
     with pytest.raises(ParameterError, match="string"):
         GlideEnv("Ideal", overrides={"vref_profile": 3})
+
+
+def test_eval_set_overrides_parse_and_keep_the_named_seeds():
+    from hgg.evaluate import episode_seed, parse_overrides
+    from hgg.scenarios import get_scenario
+
+    assert parse_overrides(["lag_s=2.0", "lift_var=0.07", "vref_profile=a.npz"]) == {
+        "lag_s": 2.0, "lift_var": 0.07, "vref_profile": "a.npz"}
+    with pytest.raises(ValueError, match="NAME=VALUE"):
+        parse_overrides(["lag_s"])
+    changed = get_scenario("Optim", {"lag_s": 2.0})
+    assert episode_seed(changed, 7) == episode_seed("Optim", 7)
+    other = get_scenario("Optim", {"name": "my-study"})
+    assert episode_seed(other, 7) != episode_seed("Optim", 7)
