@@ -6,9 +6,13 @@ Importing the package registers the Gymnasium env ``hgg/HypersonicGlide-v0``::
     import hgg
 
     env = gym.make("hgg/HypersonicGlide-v0", scenario="Optim")
+
+and ``hgg.load_policy()`` loads the shipped policy as a batched controller.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import gymnasium as gym
 
@@ -21,8 +25,20 @@ ENV_ID = "hgg/HypersonicGlide-v0"
 if ENV_ID not in gym.registry:
     gym.register(id=ENV_ID, entry_point="hgg.envs:make_env")
 
+
+
+def __getattr__(name: str) -> Any:
+    # load_policy pulls in torch and SB3; import it only when asked for.
+    if name == "load_policy":
+        from hgg.policy_io import load_policy
+
+        return load_policy
+    raise AttributeError(f"module 'hgg' has no attribute {name!r}")
+
+
 __all__ = [
     "ENV_ID",
+    "load_policy",
     "SCENARIOS",
     "ParameterError",
     "Scenario",

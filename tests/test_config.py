@@ -60,7 +60,8 @@ def test_bad_key_or_type_names_the_key(edit, key: str) -> None:
 
 
 def test_exponent_hint_for_yaml_text_numbers(tmp_path: Path) -> None:
-    text = MAIN.read_text().replace("learning_rate: 1.0e-3", "learning_rate: 1e-3")
+    text = MAIN.read_text().replace("learning_rate: lin_1.5e-3", "learning_rate: 1e-3")
+    assert "learning_rate: 1e-3" in text
     p = tmp_path / "c.yml"
     p.write_text(text)
     with pytest.raises(ConfigError, match=r"learning_rate.*1\.0e-3"):

@@ -4,10 +4,15 @@
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
 # Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
+# The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
+# the KL servo (Sec. III) steers the clip range to its target and may only lower the rate
+# (lr_factor_max 1). Its target, 0.02, is for SB3's approx_kl after 10 epochs of 4 minibatches;
+# the paper's 0.001 (for its own update scheme) holds the clip range at its floor here.
+# The shipped policy (models/README.md) was trained with these settings (seed 1).
 # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 12000000
+  n_timesteps: 8000000
   policy: hgg.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
@@ -16,7 +21,7 @@ hgg/HypersonicGlide-v0:
   n_steps: 256
   batch_size: 4096
   n_epochs: 10
-  learning_rate: 1.0e-3
+  learning_rate: lin_1.5e-3
   clip_range: 0.2
   gamma: 0.99
   gae_lambda: 0.95
@@ -35,5 +40,5 @@ hgg/HypersonicGlide-v0:
   env_kwargs: {scenario: Optim}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
-    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02}
+    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}

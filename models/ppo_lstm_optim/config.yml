@@ -1,7 +1,7 @@
-# hgg train run config (block used, from zoo_configs/ppo_lstm_optim.yml)
+# hgg train run config (block used, from zoo_configs/ppo_lstm_optim_decay.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 12000000
+  n_timesteps: 8000000
   policy: hgg.policies.FusedLstmPolicy
   normalize:
     norm_obs: true
@@ -9,7 +9,7 @@ hgg/HypersonicGlide-v0:
   n_steps: 256
   batch_size: 4096
   n_epochs: 10
-  learning_rate: 0.001
+  learning_rate: lin_1.5e-3
   clip_range: 0.2
   gamma: 0.99
   gae_lambda: 0.95
@@ -35,22 +35,20 @@ hgg/HypersonicGlide-v0:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.kl_servo.KLServoCallback:
       kl_target: 0.02
+      lr_factor_max: 1.0
   - callbacks.evaluation.DeterministicEvalCallback:
       eval_freq: 500000
       n_episodes: 500
       seed: 1000000
 
 # --- source file ---
-# # RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM.
-# # Used by `make train` (hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0); the same
-# # file works with
-# #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
-# #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# # Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
+# # Variant of ppo_lstm_optim.yml for a converged policy: the learning rate falls linearly from
+# # 1.5e-3 to 0 over the run (the zoo's lin_ schedule) and the KL servo may only lower it
+# # (lr_factor_max 1); the clip range is servoed as in the main config.
 # # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
-#   n_timesteps: 12000000
+#   n_timesteps: 8000000
 #   policy: hgg.policies.FusedLstmPolicy
 #   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
 #   # reward scaling as well.
@@ -59,7 +57,7 @@ hgg/HypersonicGlide-v0:
 #   n_steps: 256
 #   batch_size: 4096
 #   n_epochs: 10
-#   learning_rate: 1.0e-3
+#   learning_rate: lin_1.5e-3
 #   clip_range: 0.2
 #   gamma: 0.99
 #   gae_lambda: 0.95
@@ -78,5 +76,5 @@ hgg/HypersonicGlide-v0:
 #   env_kwargs: {scenario: Optim}
 #   callback:
 #     - callbacks.episode_stats.EpisodeStatsCallback
-#     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02}
+#     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
 #     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
