@@ -25,9 +25,10 @@ import numpy as np
 
 
 def _policy_actions(n: int, steps: int, seed: int = 0) -> np.ndarray:
-    """A fixed, smooth action sequence (so episodes last a realistic number of steps)."""
+    """Small, smooth actions around zero: episodes of about 200-260 steps, close to a trained
+    policy's 300, so resets weigh in the figures about as much as in training."""
     rng = np.random.default_rng(seed)
-    base = rng.uniform(-0.6, 0.6, size=(n, 2))
+    base = rng.uniform(-0.05, 0.05, size=(n, 2))
     t = np.arange(steps)[:, None, None] / 40.0
     return np.clip(base[None] * np.cos(t + base[None]), -1, 1).astype(np.float32)
 

@@ -9,7 +9,6 @@ order of :func:`randomisers`, so one seed gives one episode whichever env runs i
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -71,8 +70,18 @@ class Episode:
     obs_noise: np.ndarray | None = None
 
     def replace(self, **kw: object) -> Episode:
-        """A copy with fields replaced."""
-        return dataclasses.replace(self, **kw)  # type: ignore[arg-type]
+        """A copy with fields replaced (names checked; no other validation).
+
+        Called several times per reset, so it copies the instance dict directly rather than
+        going through ``dataclasses.replace`` (about ten times slower).
+        """
+        unknown = kw.keys() - self.__dict__.keys()
+        if unknown:
+            raise TypeError(f"Episode has no field(s) {sorted(unknown)}")
+        new = object.__new__(Episode)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(kw)
+        return new
 
 
 def _mid(r: tuple[float, float]) -> float:
