@@ -1,14 +1,12 @@
-# The adaptive tracking controller of the paper's Sec. V.C: the same set-up as ppo_lstm_optim.yml,
-# but the reference velocity field is tabulated from the shipped guidance policy's own "Ideal"
-# flight (record it first: python -m hgg.tracking --out models/tracking/ideal_profile.npz).
-# Two phases, as the shipped guidance policy (models/README.md):
-#   hgg train --config zoo_configs/ppo_lstm_tracking.yml --seed 0 --n-timesteps 3500000
-#   hgg train --resume runs/<run> --config zoo_configs/ppo_lstm_tracking_finetune.yml --n-timesteps 7000000
-# Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
-# Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
+# The adaptive tracking controller of the paper's Sec. V.C: exactly the set-up of
+# ppo_lstm_optim.yml (the shipped guidance policy's), but the reference velocity field is
+# tabulated from the shipped guidance policy's own "Ideal" flight instead of Eqs. 15-18.
+# Record the profile first, then train:
+#   python -m hgg.tracking --out models/tracking/ideal_profile.npz
+#   hgg train --config zoo_configs/ppo_lstm_tracking.yml --seed 1
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 12000000
+  n_timesteps: 8000000
   policy: hgg.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
@@ -17,7 +15,7 @@ hgg/HypersonicGlide-v0:
   n_steps: 256
   batch_size: 4096
   n_epochs: 10
-  learning_rate: 1.0e-3
+  learning_rate: lin_1.5e-3
   clip_range: 0.2
   gamma: 0.99
   gae_lambda: 0.95
@@ -36,5 +34,5 @@ hgg/HypersonicGlide-v0:
   env_kwargs: {scenario: Optim, overrides: {vref_profile: models/tracking/ideal_profile.npz}}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
-    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02}
+    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
