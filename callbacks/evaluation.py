@@ -26,7 +26,9 @@ class DeterministicEvalCallback(BaseCallback):
         eval_freq: env steps between evaluations (checked at the end of each rollout).
         n_episodes: episodes per evaluation.
         seed: seed of the first evaluation env.
-        scenario: scenario to evaluate on.
+        scenario: scenario name to evaluate on; ``None`` (default): the training env's own
+            scenario, overrides included (e.g. a tracking profile), with constraints
+            monitored rather than enforced.
         save_path: folder for ``best/`` and the log (``None``: no files).
         stop_at_success: stop training once the success rate reaches this (``None``: never).
         verbose: 1 prints one line per evaluation.
@@ -37,7 +39,7 @@ class DeterministicEvalCallback(BaseCallback):
         eval_freq: int = 500_000,
         n_episodes: int = 500,
         seed: int = 1_000_000,
-        scenario: str = "Optim",
+        scenario: Any = None,
         save_path: str | None = None,
         stop_at_success: float | None = None,
         verbose: int = 1,
@@ -56,6 +58,13 @@ class DeterministicEvalCallback(BaseCallback):
         self._t0 = time.perf_counter()
 
     def _init_callback(self) -> None:
+        if self.scenario is None:
+            try:
+                self.scenario = self.training_env.get_attr("scenario")[0]  # type: ignore[union-attr]
+            except (AttributeError, IndexError):
+                self.scenario = "Optim"
+            if not hasattr(self.scenario, "mission"):  # not a Scenario object
+                self.scenario = "Optim"
         n = self.model.num_timesteps  # type: ignore[union-attr]
         self._next = (n // self.eval_freq + 1) * self.eval_freq
         if self.save_path:

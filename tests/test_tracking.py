@@ -96,3 +96,27 @@ def test_eval_set_overrides_parse_and_keep_the_named_seeds():
     assert episode_seed(changed, 7) == episode_seed("Optim", 7)
     other = get_scenario("Optim", {"name": "my-study"})
     assert episode_seed(other, 7) != episode_seed("Optim", 7)
+
+
+def test_training_check_flies_the_training_envs_own_scenario(tmp_path):
+    # A tracking run must be checked (and its best policy chosen) in the tracking env, not
+    # in the guidance-law env of the scenario's bare name.
+    from callbacks.evaluation import DeterministicEvalCallback
+
+    path = _profile(tmp_path, [0.0, 9.0e6], [1500.0, 7450.0], [0.0, 0.0], [0.0, 0.0])
+    venv = GlideVecEnv(2, "Optim", overrides={"vref_profile": path}, seed=0)
+
+    class FakeModel:
+        num_timesteps = 0
+        logger = None
+
+        def get_env(self):
+            return venv
+
+    cb = DeterministicEvalCallback(n_episodes=2)
+    cb.init_callback(FakeModel())
+    assert cb.scenario == venv.scenario
+    assert cb.scenario.mission.vref_profile == path
+    named = DeterministicEvalCallback(n_episodes=2, scenario="ICV")
+    named.init_callback(FakeModel())
+    assert named.scenario == "ICV"
