@@ -10,6 +10,8 @@ CONFIG  ?= zoo_configs/ppo_lstm_optim.yml
 SEED    ?= 0
 EPISODES ?= 5000
 WORKERS ?= 2
+# TensorBoard run for Figs. 4-5 (make figures LOGDIR=runs/<run>); default: newest under runs/
+LOGDIR  ?=
 
 .PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr bench-eval \
         reference figures tables bench-train clean
@@ -62,7 +64,7 @@ reference: $(STAMP)  ## re-solve the optimal reference trajectories (CasADi/IPOP
 	$(BIN)/hgg reference
 
 figures: $(STAMP)  ## redraw Figs. 4-8 from results/ and runs/
-	$(BIN)/hgg figures --results results
+	$(BIN)/hgg figures --results results $(if $(LOGDIR),--logdir $(LOGDIR))
 
 tables: $(STAMP)  ## rebuild the tables and docs/results.md from results/
 	$(BIN)/hgg tables --results results --page docs/results.md
