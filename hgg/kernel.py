@@ -356,6 +356,7 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
     args = (p, c, af_bank, af_aoa)
     reason = REASON_NONE
     viol = int(ACC[i, A_VIOL])
+    qdot, q, nl = 0.0, 0.0, 0.0  # the loop runs at least once and sets them at the end state
     while T[i] < t_end:
         n = 1 if chord2 <= chord2_fine else min(nfine, t_end - T[i])
         for j in range(NX):
@@ -401,7 +402,6 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
     # Eq. 20: shaping, control penalty, terminal bonus.
     sv = 0.1 * x[S_V]
     reward = math.exp(-(verr * verr) / (sv * sv)) + c[C_BETA] * math.sqrt(u0 * u0 + u1 * u1)
-    qdot, q, nl = _path(x, p, c)
     ACC[i, A_SUM_QDOT] += qdot
     ACC[i, A_SUM2_QDOT] += qdot * qdot
     ACC[i, A_SUM_Q] += q

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgg.core.geometry import reference_heading, target_longitude
+from hgg.kernel import max_guidance_steps
 from hgg.params import ParameterError, Scenario
 
 __all__ = [
@@ -201,25 +202,19 @@ def sample_actuator_failure(rng: np.random.Generator, s: Scenario, ep: Episode) 
     return ep.replace(gain_bank=gains[0], gain_aoa=gains[1])
 
 
-def _steps(s: Scenario) -> int:
-    from hgg.kernel import max_guidance_steps
-
-    return max_guidance_steps(s)
-
-
 def sample_actuator_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
     """Eq. 4 noise: N(0, sigma_ctrl) on each commanded rate, a fresh draw every guidance step.
 
     The whole episode's sequence is drawn at reset (one vectorised call), shape (steps, 2).
     """
     sd = s.actuator.noise_sd_deg_s * D2R
-    return ep.replace(act_noise=rng.normal(0.0, sd, size=(_steps(s), 2)))
+    return ep.replace(act_noise=rng.normal(0.0, sd, size=(max_guidance_steps(s), 2)))
 
 
 def sample_sensor_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
     """Sec. II.C sensor scale factor: o_hat = o (1 + U(-eps, eps, 9)), fresh every step."""
     e = s.randomisation.obs_noise
-    return ep.replace(obs_noise=rng.uniform(-e, e, size=(_steps(s), 9)))
+    return ep.replace(obs_noise=rng.uniform(-e, e, size=(max_guidance_steps(s), 9)))
 
 
 def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:

@@ -133,13 +133,17 @@ LQR_SCENARIOS: tuple[str, ...] = ("Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1
 
 
 def get_scenario(
-    name: str | Scenario = "Optim", overrides: Mapping[str, Any] | None = None
+    name: str | Scenario = "Optim",
+    overrides: Mapping[str, Any] | None = None,
+    enforce_constraints: bool | None = None,
 ) -> Scenario:
     """Look up a named scenario and apply overrides.
 
     Args:
         name: a key of :data:`SCENARIOS`, or a :class:`Scenario` to use as is.
         overrides: field overrides, see :func:`hgg.params.apply_overrides`.
+        enforce_constraints: if not None, replaces the scenario's
+            ``simulation.enforce_constraints`` (the envs' argument of that name).
 
     Raises:
         UnknownScenarioError: ``name`` is not a known scenario (the message lists them).
@@ -153,4 +157,7 @@ def get_scenario(
                 f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIOS)}"
             )
         base = SCENARIOS[name]
-    return apply_overrides(base, overrides)
+    s = apply_overrides(base, overrides)
+    if enforce_constraints is not None:
+        s = s.replace(enforce_constraints=bool(enforce_constraints))
+    return s

@@ -116,9 +116,7 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
         overrides: Mapping[str, Any] | None = None,
         enforce_constraints: bool | None = None,
     ) -> None:
-        s = get_scenario(scenario, overrides)
-        if enforce_constraints is not None:
-            s = s.replace(enforce_constraints=bool(enforce_constraints))
+        s = get_scenario(scenario, overrides, enforce_constraints)
         self.scenario: Scenario = s
         self._sim = BatchSim(s, 1)
         self._nominal = nominal_episode(s)

@@ -64,9 +64,7 @@ class GlideVecEnv(VecEnv):
     ) -> None:
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        s = get_scenario(scenario, overrides)
-        if enforce_constraints is not None:
-            s = s.replace(enforce_constraints=bool(enforce_constraints))
+        s = get_scenario(scenario, overrides, enforce_constraints)
         self.scenario: Scenario = s
         self.render_mode = None
         self.sim = BatchSim(s, num_envs, parallel=parallel)
