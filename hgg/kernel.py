@@ -25,9 +25,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from hgg.core._jit import FASTMATH, jit
+from hgg.core._jit import FASTMATH, jit, jit_inline
 from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
+from hgg.core import vmath
 from hgg.core.constraints import dynamic_pressure, heating_rate, load
 from hgg.core.eom import state_rates
 from hgg.core.geometry import (
@@ -38,7 +39,7 @@ from hgg.core.geometry import (
     velocity_enu,
     wrap_angle,
 )
-from hgg.core.integrator import make_rk4
+from hgg.core.integrator import make_rk4_lanes
 from hgg.params import Scenario
 
 # state columns
@@ -139,6 +140,22 @@ REASON_NAMES = ("running", "altitude_floor", "heading_error", "constraint_violat
 
 NOBS = 9
 
+W = 8
+"""Lanes per block: episodes integrated side by side (8 doubles fill an AVX-512 register)."""
+
+# Rows of a block's workspace: one flat float array, row r holding its W lanes at
+# r * W .. r * W + W - 1. Everything a block touches while integrating lives in it at fixed
+# offsets, so the compiler can prove that no two rows overlap and vectorise over the lanes
+# without run-time alias checks. Integer quantities (ticks, reasons, flags) are stored as
+# floats; they are small integers, exact in float64.
+F_X, F_XPREV, F_K = 0, NX, 2 * NX  # state, state before the last step, RK4 k1..k4 and x_trial
+F_PM = 7 * NX  # mass, area, lift scale, drag scale, density scale
+(
+    F_CB, F_CA, F_H, F_TX, F_TY, F_TZ, F_CHORD2, F_QDOT, F_Q, F_N, F_PK_QDOT, F_PK_Q, F_PK_N,
+    F_T, F_TEND, F_NSTEP, F_REASON, F_VIOL, F_ACTIVE, F_VALID,
+) = range(F_PM + 5, F_PM + 25)
+NF = F_PM + 25
+
 
 def scenario_constants(s: Scenario) -> np.ndarray:
     """Pack a scenario's fixed numbers into the kernel's constant vector ``C`` (SI, radians)."""
@@ -185,48 +202,83 @@ def max_guidance_steps(s: Scenario) -> int:
 
 
 @jit
-def _aero(x, p, c):  # type: ignore[no-untyped-def]
-    """Density, lift and drag at state x with the episode's perturbed model."""
-    rho = density(x[S_R] - c[C_RE], c[C_RHO0], c[C_HS], p[P_RHO_SCALE])
-    cl, cd = coefficients(
-        x[S_ALPHA], c[C_CL0], c[C_CL1], c[C_CL2], c[C_CD0], c[C_CD1], c[C_CD2]
+def _rate_constants(c):  # type: ignore[no-untyped-def]
+    """The scenario constants :func:`_rates_lane` needs, as a tuple of floats."""
+    return (
+        c[C_RE], c[C_RHO0], c[C_HS], c[C_CL0], c[C_CL1], c[C_CL2], c[C_CD0], c[C_CD1],
+        c[C_CD2], c[C_MU], c[C_OMEGA], c[C_LAG], c[C_BANK_MIN], c[C_BANK_MAX], c[C_AOA_MIN],
+        c[C_AOA_MAX], c[C_VHOLD],
     )
-    lift, drag = lift_drag(rho, x[S_V], p[P_AREA], cl * p[P_CL_SCALE], cd * p[P_CD_SCALE])
-    return rho, lift, drag
+
+
+@jit_inline
+def _rates_lane(R, th, ph, V, ga, ps, al, sg, dsg, dal, mass, area, cls, cds, rhos, cmd_bank, cmd_aoa, k):  # type: ignore[no-untyped-def]
+    """Full-state derivative of one episode: Eq. 1 with the perturbed aerodynamics and
+    density, the actuator lag of Eq. 5, the AoA hold and the attitude limits.
+
+    Scalars in, scalars out and branch-free, so a loop over lanes vectorises; ``k`` is the
+    tuple of scenario constants made by :func:`_rate_constants`.
+    """
+    re, rho0, hs, cl0, cl1, cl2, cd0, cd1, cd2, mu, omega, lag, bmin, bmax, amin, amax, vhold = k
+    rho = density(R - re, rho0, hs, rhos)
+    cl, cd = coefficients(al, cl0, cl1, cl2, cd0, cd1, cd2)
+    lift, drag = lift_drag(rho, V, area, cl * cls, cd * cds)
+    dR, dth, dph, dV, dga, dps = state_rates(R, ph, V, ga, ps, sg, lift, drag, mass, mu, omega)
+    # Eq. 5: first-order lag, integrated with the state (no lag: the rates are set directly).
+    ddsg = (cmd_bank - dsg) / lag if lag > 0.0 else 0.0
+    ddal = (cmd_aoa - dal) / lag if lag > 0.0 else 0.0
+    at_bank_limit = (sg >= bmax and dsg > 0.0) or (sg <= bmin and dsg < 0.0)
+    rs = 0.0 if at_bank_limit else dsg  # Eq. 1h
+    # Eq. 1g; Sec. II.C: AoA held (at 40 deg) while V >= 4570 m/s
+    at_aoa_limit = (al >= amax and dal > 0.0) or (al <= amin and dal < 0.0)
+    ra = 0.0 if (V >= vhold or at_aoa_limit) else dal
+    return dR, dth, dph, dV, dga, dps, ra, rs, ddsg, ddal
 
 
 @jit
 def _rates(x, args, out):  # type: ignore[no-untyped-def]
-    """Full-state derivative: Eq. 1 plus the actuator lag of Eq. 5 and the attitude limits."""
+    """:func:`_rates_lane` on one state vector ``x`` (NX,); ``args = (p, c, bank, aoa)``."""
     p, c, cmd_bank, cmd_aoa = args
-    rho, lift, drag = _aero(x, p, c)
-    dR, dth, dph, dV, dga, dps = state_rates(
-        x[S_R], x[S_PHI], x[S_V], x[S_GAMMA], x[S_PSI], x[S_SIGMA], lift, drag, p[P_MASS],
-        c[C_MU], c[C_OMEGA],
+    d = _rates_lane(
+        x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9],
+        p[P_MASS], p[P_AREA], p[P_CL_SCALE], p[P_CD_SCALE], p[P_RHO_SCALE], cmd_bank, cmd_aoa,
+        _rate_constants(c),
     )
-    out[S_R], out[S_THETA], out[S_PHI] = dR, dth, dph
-    out[S_V], out[S_GAMMA], out[S_PSI] = dV, dga, dps
-    lag = c[C_LAG]
-    if lag > 0.0:
-        # Eq. 5: first-order lag, integrated with the state.
-        out[S_DSIGMA] = (cmd_bank - x[S_DSIGMA]) / lag
-        out[S_DALPHA] = (cmd_aoa - x[S_DALPHA]) / lag
-    else:
-        out[S_DSIGMA] = 0.0
-        out[S_DALPHA] = 0.0
-    rs = x[S_DSIGMA]
-    if (x[S_SIGMA] >= c[C_BANK_MAX] and rs > 0.0) or (x[S_SIGMA] <= c[C_BANK_MIN] and rs < 0.0):
-        rs = 0.0
-    ra = x[S_DALPHA]
-    if x[S_V] >= c[C_VHOLD]:
-        ra = 0.0  # Sec. II.C: AoA held (at 40 deg) while V >= 4570 m/s
-    elif (x[S_ALPHA] >= c[C_AOA_MAX] and ra > 0.0) or (x[S_ALPHA] <= c[C_AOA_MIN] and ra < 0.0):
-        ra = 0.0
-    out[S_SIGMA] = rs  # Eq. 1h
-    out[S_ALPHA] = ra  # Eq. 1g
+    for j in range(NX):
+        out[j] = d[j]
 
 
-_rk4 = make_rk4(_rates)
+@jit_inline
+def _rates_block(F, src, dst, k):  # type: ignore[no-untyped-def]
+    """:func:`_rates_lane` on the W lanes of a block workspace ``F``: reads the states in rows
+    ``src .. src + NX - 1``, the lane parameters and commands in rows ``F_PM ..``, ``F_CB``,
+    ``F_CA``, and writes the derivatives to rows ``dst ..``; ``k`` from :func:`_rate_constants`.
+    Inlined, so ``src`` and ``dst`` are constants where it is used."""
+    for lane in range(W):
+        d = _rates_lane(
+            F[src * W + lane], F[(src + 1) * W + lane], F[(src + 2) * W + lane],
+            F[(src + 3) * W + lane], F[(src + 4) * W + lane], F[(src + 5) * W + lane],
+            F[(src + 6) * W + lane], F[(src + 7) * W + lane], F[(src + 8) * W + lane],
+            F[(src + 9) * W + lane], F[F_PM * W + lane], F[(F_PM + 1) * W + lane],
+            F[(F_PM + 2) * W + lane], F[(F_PM + 3) * W + lane], F[(F_PM + 4) * W + lane],
+            F[F_CB * W + lane], F[F_CA * W + lane], k,
+        )
+        for j in range(NX):
+            F[(dst + j) * W + lane] = d[j]
+
+
+_rk4_lanes = make_rk4_lanes(_rates_block, NX, W, F_X, F_K, F_H)
+
+
+@jit_inline
+def _path_lane(R, V, al, mass, area, cls, cds, rhos, k, kheat):  # type: ignore[no-untyped-def]
+    """(heating rate [W/m^2], dynamic pressure [Pa], load [m/s^2]) of Eq. 8 at one state;
+    ``k`` as for :func:`_rates_lane`, ``kheat`` the heating coefficient."""
+    re, rho0, hs, cl0, cl1, cl2, cd0, cd1, cd2 = k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8]
+    rho = density(R - re, rho0, hs, rhos)
+    cl, cd = coefficients(al, cl0, cl1, cl2, cd0, cd1, cd2)
+    lift, drag = lift_drag(rho, V, area, cl * cls, cd * cds)
+    return heating_rate(rho, V, kheat), dynamic_pressure(rho, V), load(lift, drag, mass)
 
 
 @jit
@@ -285,11 +337,9 @@ def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
 
 @jit
 def _path(x, p, c):  # type: ignore[no-untyped-def]
-    rho, lift, drag = _aero(x, p, c)
-    return (
-        heating_rate(rho, x[S_V], c[C_KHEAT]),
-        dynamic_pressure(rho, x[S_V]),
-        load(lift, drag, p[P_MASS]),
+    return _path_lane(
+        x[S_R], x[S_V], x[S_ALPHA], p[P_MASS], p[P_AREA], p[P_CL_SCALE], p[P_CD_SCALE],
+        p[P_RHO_SCALE], _rate_constants(c), c[C_KHEAT],
     )
 
 
@@ -317,91 +367,190 @@ def _closest(xa, xb, tlon, tlat, radius):  # type: ignore[no-untyped-def]
     return haversine(lon, lat, tlon, tlat, radius)
 
 
+# -- the guidance step, W episodes side by side ------------------------------------------------
+
+def make_workspace(n: int) -> np.ndarray:
+    """Scratch for :func:`step_batch` with ``n`` episodes: one flat slab of rows ``F_*``
+    per block of W episodes."""
+    return np.zeros(((n + W - 1) // W, NF * W))
+
+
 @jit
-def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, work, xprev):  # type: ignore[no-untyped-def]
-    x = X[i]
-    p = P[i]
+def _load_block(i0, m, X, T, P, C, actions, ANOISE, K, ACC, F):  # type: ignore[no-untyped-def]
+    """Copy episodes i0 .. i0 + m - 1 into the lanes of a block and apply their actions.
+
+    Lanes past ``m`` repeat the last episode, so every lane holds a valid state, and are
+    marked invalid: they are computed and never written back.
+    """
     c = C
-    k = K[i]
-    # Eq. 3 (reading notes): clip each action element to [-1, 1], scale by its rate limit.
-    u0 = min(1.0, max(-1.0, actions[i, 0]))
-    u1 = min(1.0, max(-1.0, actions[i, 1]))
-    cmd_bank = u0 * c[C_BANK_RATE]
-    cmd_aoa = u1 * c[C_AOA_RATE]
-    if x[S_V] >= c[C_VHOLD]:
-        cmd_aoa = 0.0  # AoA commands are ignored during the hold
-    # Eq. 4: failure gain drawn per episode, Gaussian rate noise per guidance step.
-    kk = min(k, ANOISE.shape[1] - 1)
-    af_bank = cmd_bank * p[P_GAIN_BANK] + ANOISE[i, kk, 0]
-    af_aoa = cmd_aoa * p[P_GAIN_AOA] + ANOISE[i, kk, 1]
-    if c[C_LAG] <= 0.0:
-        x[S_DSIGMA] = af_bank
-        x[S_DALPHA] = af_aoa
     nfine = int(c[C_NFINE])
     dt_fine = c[C_DT] / nfine
-    t0 = T[i]
-    t_end = t0 + int(c[C_NGUID]) * nfine
-    # A divert takes effect from the first guidance step at or after its time.
-    tlon, tlat = _target(p, t0 * dt_fine)
-    tx, ty, tz = unit_vector(tlon, tlat)
-    # Within an integration step only cheap tests run: the fine-step switch compares chord
-    # lengths instead of Haversine distances, and the pass-the-target test uses
-    # cos(psi_err) = (a cos psi + b sin psi) / sqrt(a^2 + b^2), with (a, b) the east and north
-    # components of the target direction. Both are exact rewrites of the guidance geometry
-    # (the slerp direction of Eq. 15 projected on the horizontal is the target direction).
+    for lane in range(W):
+        i = i0 + min(lane, m - 1)
+        x, p = X[i], P[i]
+        for j in range(NX):
+            F[(F_X + j) * W + lane] = x[j]
+        F[F_PM * W + lane] = p[P_MASS]
+        F[(F_PM + 1) * W + lane] = p[P_AREA]
+        F[(F_PM + 2) * W + lane] = p[P_CL_SCALE]
+        F[(F_PM + 3) * W + lane] = p[P_CD_SCALE]
+        F[(F_PM + 4) * W + lane] = p[P_RHO_SCALE]
+        # Eq. 3 (reading notes): clip each action element to [-1, 1], scale by its rate limit.
+        u0 = min(1.0, max(-1.0, actions[i, 0]))
+        u1 = min(1.0, max(-1.0, actions[i, 1]))
+        cmd_bank = u0 * c[C_BANK_RATE]
+        cmd_aoa = 0.0 if x[S_V] >= c[C_VHOLD] else u1 * c[C_AOA_RATE]  # ignored in the hold
+        # Eq. 4: failure gain drawn per episode, Gaussian rate noise per guidance step.
+        kk = min(K[i], ANOISE.shape[1] - 1)
+        cb = cmd_bank * p[P_GAIN_BANK] + ANOISE[i, kk, 0]
+        ca = cmd_aoa * p[P_GAIN_AOA] + ANOISE[i, kk, 1]
+        F[F_CB * W + lane], F[F_CA * W + lane] = cb, ca
+        if c[C_LAG] <= 0.0:
+            F[(F_X + S_DSIGMA) * W + lane] = cb
+            F[(F_X + S_DALPHA) * W + lane] = ca
+        # A divert takes effect from the first guidance step at or after its time.
+        tlon, tlat = _target(p, T[i] * dt_fine)
+        tx, ty, tz = unit_vector(tlon, tlat)
+        F[F_TX * W + lane], F[F_TY * W + lane], F[F_TZ * W + lane] = tx, ty, tz
+        F[F_CHORD2 * W + lane] = _chord2(x, tx, ty, tz)
+        F[F_PK_QDOT * W + lane] = ACC[i, A_PEAK_QDOT]
+        F[F_PK_Q * W + lane] = ACC[i, A_PEAK_Q]
+        F[F_PK_N * W + lane] = ACC[i, A_PEAK_N]
+        F[F_QDOT * W + lane], F[F_Q * W + lane], F[F_N * W + lane] = 0.0, 0.0, 0.0
+        F[F_T * W + lane] = T[i]
+        F[F_TEND * W + lane] = T[i] + int(c[C_NGUID]) * nfine
+        F[F_REASON * W + lane] = REASON_NONE
+        F[F_VIOL * W + lane] = ACC[i, A_VIOL]
+        F[F_VALID * W + lane] = 1.0 if lane < m else 0.0
+
+
+@jit
+def _integrate_block(C, F):  # type: ignore[no-untyped-def]
+    """Integrate every lane of a block through one guidance period, or until its episode ends.
+
+    Each pass takes one integration step on every lane still running: 1 s, or 1/20 of it
+    within 10 km of the target, and never past the end of the guidance period; lanes that
+    have finished rest (zero step). A block therefore costs as many passes as its slowest
+    lane needs: 5 in the open, up to 100 when a lane is near the target.
+    """
+    c = C
+    nfine = float(c[C_NFINE])
+    dt_fine = c[C_DT] / nfine
     half = 0.5 * c[C_FINE_R] / c[C_RE]
     chord2_fine = 4.0 * math.sin(half) * math.sin(half)
     cos_psi_max = math.cos(c[C_PSI_MAX])
-    chord2 = _chord2(x, tx, ty, tz)
-    args = (p, c, af_bank, af_aoa)
-    reason = REASON_NONE
-    viol = int(ACC[i, A_VIOL])
-    qdot, q, nl = 0.0, 0.0, 0.0  # the loop runs at least once and sets them at the end state
-    while T[i] < t_end:
-        n = 1 if chord2 <= chord2_fine else min(nfine, t_end - T[i])
+    k = _rate_constants(c)
+    while True:
+        running = 0.0
+        for lane in range(W):
+            t, tend = F[F_T * W + lane], F[F_TEND * W + lane]
+            go = F[F_VALID * W + lane] > 0.0 and F[F_REASON * W + lane] == REASON_NONE and t < tend
+            n = 1.0 if F[F_CHORD2 * W + lane] <= chord2_fine else min(nfine, tend - t)
+            F[F_NSTEP * W + lane] = n if go else 0.0
+            F[F_ACTIVE * W + lane] = 1.0 if go else 0.0
+            F[F_H * W + lane] = n * dt_fine if go else 0.0
+            running += 1.0 if go else 0.0
+        if running == 0.0:
+            break
         for j in range(NX):
-            xprev[j] = x[j]
-        _rk4(x, n * dt_fine, args, work)
-        x[S_SIGMA] = min(c[C_BANK_MAX], max(c[C_BANK_MIN], x[S_SIGMA]))
-        x[S_ALPHA] = min(c[C_AOA_MAX], max(c[C_AOA_MIN], x[S_ALPHA]))
-        T[i] += n
-        qdot, q, nl = _path(x, p, c)
-        ACC[i, A_PEAK_QDOT] = max(ACC[i, A_PEAK_QDOT], qdot)
-        ACC[i, A_PEAK_Q] = max(ACC[i, A_PEAK_Q], q)
-        ACC[i, A_PEAK_N] = max(ACC[i, A_PEAK_N], nl)
-        now = 0
-        if qdot > c[C_QDOT_MAX]:
-            now |= VIOL_HEATING
-        if q > c[C_Q_MAX]:
-            now |= VIOL_DYN_PRESSURE
-        if nl > c[C_N_MAX]:
-            now |= VIOL_LOAD
-        viol |= now
-        st, ct = math.sin(x[S_THETA]), math.cos(x[S_THETA])
-        sf, cf = math.sin(x[S_PHI]), math.cos(x[S_PHI])
+            for lane in range(W):
+                x = F[(F_X + j) * W + lane]
+                xp = F[(F_XPREV + j) * W + lane]
+                F[(F_XPREV + j) * W + lane] = x if F[F_ACTIVE * W + lane] > 0.0 else xp
+        _rk4_lanes(F, k)
+        _after_step(c, F, k, cos_psi_max)
+
+
+@jit
+def _after_step(c, F, k, cos_psi_max):  # type: ignore[no-untyped-def]
+    """After an integration step, on every active lane: attitude limits, path quantities and
+    their peaks, violations, the distance for the fine-step switch and the end tests.
+
+    Only cheap tests run here: the fine-step switch compares chord lengths instead of
+    Haversine distances, and the pass-the-target test uses
+    cos(psi_err) = (a cos psi + b sin psi) / sqrt(a^2 + b^2), with (a, b) the east and north
+    components of the target direction. Both are exact rewrites of the guidance geometry
+    (the slerp direction of Eq. 15 projected on the horizontal is the target direction).
+    """
+    bmin, bmax, amin, amax = c[C_BANK_MIN], c[C_BANK_MAX], c[C_AOA_MIN], c[C_AOA_MAX]
+    kheat, qdot_max, q_max, n_max = c[C_KHEAT], c[C_QDOT_MAX], c[C_Q_MAX], c[C_N_MAX]
+    re, hfloor = c[C_RE], c[C_HFLOOR]
+    enforce = c[C_ENFORCE] > 0.0
+    for lane in range(W):
+        on = F[F_ACTIVE * W + lane] > 0.0
+        xsg, xal = F[(F_X + S_SIGMA) * W + lane], F[(F_X + S_ALPHA) * W + lane]
+        al = min(amax, max(amin, xal)) if on else xal
+        F[(F_X + S_SIGMA) * W + lane] = min(bmax, max(bmin, xsg)) if on else xsg
+        F[(F_X + S_ALPHA) * W + lane] = al
+        F[F_T * W + lane] += F[F_NSTEP * W + lane]
+        R, V = F[(F_X + S_R) * W + lane], F[(F_X + S_V) * W + lane]
+        qdot, q, nl = _path_lane(
+            R, V, al, F[F_PM * W + lane], F[(F_PM + 1) * W + lane], F[(F_PM + 2) * W + lane],
+            F[(F_PM + 3) * W + lane], F[(F_PM + 4) * W + lane], k, kheat,
+        )
+        pk0, pk1, pk2 = F[F_PK_QDOT * W + lane], F[F_PK_Q * W + lane], F[F_PK_N * W + lane]
+        F[F_QDOT * W + lane] = qdot if on else F[F_QDOT * W + lane]
+        F[F_Q * W + lane] = q if on else F[F_Q * W + lane]
+        F[F_N * W + lane] = nl if on else F[F_N * W + lane]
+        F[F_PK_QDOT * W + lane] = max(pk0, qdot) if on else pk0
+        F[F_PK_Q * W + lane] = max(pk1, q) if on else pk1
+        F[F_PK_N * W + lane] = max(pk2, nl) if on else pk2
+        now = (
+            (VIOL_HEATING if qdot > qdot_max else 0)
+            | (VIOL_DYN_PRESSURE if q > q_max else 0)
+            | (VIOL_LOAD if nl > n_max else 0)
+        )
+        viol = int(F[F_VIOL * W + lane])
+        F[F_VIOL * W + lane] = float(viol | now) if on else F[F_VIOL * W + lane]
+        th, ph = F[(F_X + S_THETA) * W + lane], F[(F_X + S_PHI) * W + lane]
+        ps = F[(F_X + S_PSI) * W + lane]
+        st, ct = vmath.sin(th), vmath.cos(th)
+        sf, cf = vmath.sin(ph), vmath.cos(ph)
+        sp, cp = vmath.sin(ps), vmath.cos(ps)
+        tx, ty, tz = F[F_TX * W + lane], F[F_TY * W + lane], F[F_TZ * W + lane]
         dx, dy, dz = cf * ct - tx, cf * st - ty, sf - tz
         chord2 = dx * dx + dy * dy + dz * dz
         a = -st * tx + ct * ty
         b = -sf * ct * tx - sf * st * ty + cf * tz
-        along = a * math.cos(x[S_PSI]) + b * math.sin(x[S_PSI])
-        if x[S_R] - c[C_RE] < c[C_HFLOOR]:
-            reason = REASON_FLOOR
-        elif along < cos_psi_max * math.sqrt(a * a + b * b):
-            reason = REASON_HEADING
-        elif now != 0 and c[C_ENFORCE] > 0.0:
-            reason = REASON_VIOLATION
-        if reason != REASON_NONE:
-            break
-    ACC[i, A_VIOL] = viol
+        passed = a * cp + b * sp < cos_psi_max * math.sqrt(a * a + b * b)
+        reason = (
+            REASON_FLOOR if R - re < hfloor
+            else (REASON_HEADING if passed
+                  else (REASON_VIOLATION if (now != 0 and enforce) else REASON_NONE))
+        )
+        F[F_REASON * W + lane] = float(reason) if on else F[F_REASON * W + lane]
+        F[F_CHORD2 * W + lane] = chord2 if on else F[F_CHORD2 * W + lane]
+
+
+@jit
+def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F):  # type: ignore[no-untyped-def]
+    """Write lane ``lane`` back to episode ``i``: state, observation, reward of Eq. 20 and,
+    if the episode has ended, its terminal metrics."""
+    c = C
+    x, p = X[i], P[i]
+    for j in range(NX):
+        x[j] = F[(F_X + j) * W + lane]
+    T[i] = int(F[F_T * W + lane])
+    ACC[i, A_PEAK_QDOT] = F[F_PK_QDOT * W + lane]
+    ACC[i, A_PEAK_Q] = F[F_PK_Q * W + lane]
+    ACC[i, A_PEAK_N] = F[F_PK_N * W + lane]
+    ACC[i, A_VIOL] = F[F_VIOL * W + lane]
+    reason = int(F[F_REASON * W + lane])
+    k = K[i]
     K[i] = k + 1
+    nfine = int(c[C_NFINE])
+    dt_fine = c[C_DT] / nfine
     t_s = T[i] * dt_fine
     if reason == REASON_NONE and t_s >= c[C_TMAX] - 1e-9:
         reason = REASON_TIMEOUT
     kn = min(k + 1, ONOISE.shape[1] - 1)
     verr = _observe_one(x, p, c, t_s, ONOISE[i, kn], OBS[i])
     # Eq. 20: shaping, control penalty, terminal bonus.
+    u0 = min(1.0, max(-1.0, actions[i, 0]))
+    u1 = min(1.0, max(-1.0, actions[i, 1]))
     sv = 0.1 * x[S_V]
     reward = math.exp(-(verr * verr) / (sv * sv)) + c[C_BETA] * math.sqrt(u0 * u0 + u1 * u1)
+    qdot, q, nl = F[F_QDOT * W + lane], F[F_Q * W + lane], F[F_N * W + lane]
     ACC[i, A_SUM_QDOT] += qdot
     ACC[i, A_SUM2_QDOT] += qdot * qdot
     ACC[i, A_SUM_Q] += q
@@ -412,6 +561,9 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
     TERM[i] = reason != REASON_NONE and reason != REASON_TIMEOUT
     TRUNC[i] = reason == REASON_TIMEOUT
     if reason != REASON_NONE:
+        # the target in force during this guidance step (set at its start)
+        t0 = int(F[F_TEND * W + lane]) - int(c[C_NGUID]) * nfine
+        tlon, tlat = _target(p, t0 * dt_fine)
         miss = haversine(x[S_THETA], x[S_PHI], tlon, tlat, c[C_RE])
         h_err = x[S_R] - c[C_RE] - c[C_HTARG]
         if reason != REASON_VIOLATION and reason != REASON_TIMEOUT:
@@ -419,6 +571,9 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
                 reward += c[C_BONUS]
         ex, ey, ez, nx, ny, nz = east_north(tlon, tlat)
         vx, vy, vz = unit_vector(x[S_THETA], x[S_PHI])
+        xprev = np.empty(NX)
+        for j in range(NX):
+            xprev[j] = F[(F_XPREV + j) * W + lane]
         MET[i, M_MISS] = miss
         MET[i, M_MISS_CLOSEST] = min(miss, _closest(xprev, x, tlon, tlat, c[C_RE]))
         MET[i, M_MISS_EAST] = c[C_RE] * (vx * ex + vy * ey + vz * ez)
@@ -432,32 +587,41 @@ def _step_one(i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TR
 
 
 @jit
-def step_batch(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, WORK):  # type: ignore[no-untyped-def]
-    """Advance every episode by one guidance period under ``actions`` (N, 2), in place.
-
-    ``WORK`` is scratch of shape (N, 6, NX). Writes OBS (N, 9), REW (N,), TERM (N,) and
-    TRUNC (N,); for episodes that end, MET rows.
-    """
-    for i in range(X.shape[0]):
-        _step_one(
-            i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET,
-            WORK[i, :5], WORK[i, 5],
+def _step_block(b, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F):  # type: ignore[no-untyped-def]
+    i0 = b * W
+    m = min(W, X.shape[0] - i0)
+    Fb = F[b]
+    _load_block(i0, m, X, T, P, C, actions, ANOISE, K, ACC, Fb)
+    _integrate_block(C, Fb)
+    for lane in range(m):
+        _finish_one(
+            i0 + lane, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, Fb
         )
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def step_batch_parallel(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, WORK):  # type: ignore[no-untyped-def]
-    """:func:`step_batch` with the episodes spread over numba's threads.
+@jit
+def step_batch(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F):  # type: ignore[no-untyped-def]
+    """Advance every episode by one guidance period under ``actions`` (N, 2), in place.
 
-    Episodes are independent, so the result is the same for any thread count. Worth it for
+    Episodes go through in blocks of :data:`W`, integrated side by side; ``F`` is the
+    scratch from :func:`make_workspace`. Writes OBS (N, 9), REW (N,), TERM (N,) and
+    TRUNC (N,); for episodes that end, MET rows. An episode's result does not depend on its
+    block, its lane or the other episodes: every lane runs the same instructions.
+    """
+    for b in range(F.shape[0]):
+        _step_block(b, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F)
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
+def step_batch_parallel(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F):  # type: ignore[no-untyped-def]
+    """:func:`step_batch` with the blocks spread over numba's threads.
+
+    Blocks are independent, so the result is the same for any thread count. Worth it for
     large batches on an otherwise idle machine (evaluation); in training, torch wants the
     cores, and a spinning thread pool only gets in its way.
     """
-    for i in prange(X.shape[0]):
-        _step_one(
-            i, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET,
-            WORK[i, :5], WORK[i, 5],
-        )
+    for b in prange(F.shape[0]):
+        _step_block(b, X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, TERM, TRUNC, MET, F)
 
 
 @jit
@@ -482,3 +646,28 @@ def derivatives(x, p, c, cmd_bank, cmd_aoa):  # type: ignore[no-untyped-def]
 def path_quantities(x, p, c):  # type: ignore[no-untyped-def]
     """(heating rate [W/m^2], dynamic pressure [Pa], load [m/s^2]) at one state."""
     return _path(x, p, c)
+
+
+@jit
+def propagate(x, p, c, h, steps, cmd_bank=0.0, cmd_aoa=0.0):  # type: ignore[no-untyped-def]
+    """Integrate one state ``steps`` RK4 steps of ``h`` seconds with the kernel's integrator.
+
+    Bare dynamics (Eq. 1 with the actuator model) under constant commanded rates [rad/s]:
+    no attitude clamping, no end tests. Returns the new state (NX,); for tests and studies.
+    """
+    F = np.zeros(NF * W)
+    for lane in range(W):
+        for j in range(NX):
+            F[(F_X + j) * W + lane] = x[j]
+        F[F_PM * W + lane], F[(F_PM + 1) * W + lane] = p[P_MASS], p[P_AREA]
+        F[(F_PM + 2) * W + lane], F[(F_PM + 3) * W + lane] = p[P_CL_SCALE], p[P_CD_SCALE]
+        F[(F_PM + 4) * W + lane] = p[P_RHO_SCALE]
+        F[F_CB * W + lane], F[F_CA * W + lane] = cmd_bank, cmd_aoa
+        F[F_H * W + lane] = h
+    k = _rate_constants(c)
+    for _ in range(steps):
+        _rk4_lanes(F, k)
+    out = np.empty(NX)
+    for j in range(NX):
+        out[j] = F[(F_X + j) * W]
+    return out

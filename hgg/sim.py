@@ -67,7 +67,7 @@ class BatchSim:
         self.TERM = np.zeros(n, dtype=np.bool_)
         self.TRUNC = np.zeros(n, dtype=np.bool_)
         self.MET = np.zeros((n, kn.NM))
-        self.WORK = np.zeros((n, 6, kn.NX))
+        self.F = kn.make_workspace(n)
         self.episodes: list[Episode | None] = [None] * n
         self._step = kn.step_batch_parallel if parallel else kn.step_batch
 
@@ -102,7 +102,7 @@ class BatchSim:
         """Advance all rows by one guidance period; ``actions`` (n, 2) must be finite."""
         self._step(
             self.X, self.T, self.K, self.P, self.C, actions, self.ANOISE, self.ONOISE,
-            self.ACC, self.OBS, self.REW, self.TERM, self.TRUNC, self.MET, self.WORK,
+            self.ACC, self.OBS, self.REW, self.TERM, self.TRUNC, self.MET, self.F,
         )
 
     def time_s(self, i: int) -> float:

@@ -81,11 +81,7 @@ def ang_mom(x: np.ndarray, t: float, omega: float) -> np.ndarray:
 
 def integrate(x0: np.ndarray, p, c, seconds: float, h: float = 1.0) -> np.ndarray:
     """Integrate with the kernel's own RK4 step (no attitude commands)."""
-    x = x0.copy()
-    work = np.zeros((5, kn.NX))
-    for _ in range(int(round(seconds / h))):
-        kn._rk4(x, h, (p, c, 0.0, 0.0), work)
-    return x
+    return kn.propagate(x0.copy(), p, c, h, int(round(seconds / h)))
 
 
 # -- atmosphere and aerodynamics -------------------------------------------------------------

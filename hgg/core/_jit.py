@@ -1,6 +1,8 @@
 """The one numba compilation setting shared by the physics and the kernel.
 
-Fast-math is limited to flags that keep NaN and infinity semantics (no ``nnan``/``ninf``):
+Fast-math is limited to flags that keep NaN and infinity semantics (no ``nnan``/``ninf``)
+and the order of additions (no ``reassoc``, which would undo the range reductions of
+:mod:`hgg.core.vmath`):
 fused multiply-add, reciprocal and reassociation, approximate library functions. Results
 are deterministic for a given machine; they differ from strict IEEE evaluation at round-off.
 
@@ -21,7 +23,7 @@ from typing import Any, TypeVar
 import numba
 from numba import njit
 
-FASTMATH = {"contract", "arcp", "nsz", "afn", "reassoc"}
+FASTMATH = {"contract", "arcp", "nsz", "afn"}
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -42,4 +44,13 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
 
 def jit(f: F) -> F:
     """Compile ``f`` in nopython mode with the project's cache and fast-math settings."""
-    return njit(cache=True, fastmath=FASTMATH)(f)  # type: ignore[return-value]
+    return njit(cache=True, fastmath=FASTMATH, error_model="numpy")(f)  # type: ignore[return-value]
+
+
+def jit_inline(f: F) -> F:
+    """:func:`jit`, and inlined into compiled callers at numba's IR level.
+
+    For the per-lane physics: LLVM vectorises a loop over lanes only if the whole body is one
+    function, and it does not inline numba functions across their separate modules by itself.
+    """
+    return njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(f)  # type: ignore[return-value]

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgg.core._jit import jit
+from hgg.core._jit import jit_inline
 
 _RAD2DEG = 180.0 / np.pi
 
 
-@jit
+@jit_inline
 def coefficients(alpha_rad, cl0, cl1, cl2, cd0, cd1, cd2):  # type: ignore[no-untyped-def]
     """Lift and drag coefficients of the drag polar.
 
@@ -30,7 +30,7 @@ def coefficients(alpha_rad, cl0, cl1, cl2, cd0, cd1, cd2):  # type: ignore[no-un
     return cl, cd
 
 
-@jit
+@jit_inline
 def lift_drag(rho, speed, area_m2, cl, cd):  # type: ignore[no-untyped-def]
     """Lift and drag forces, L = q S C_L and D = q S C_D with q = rho V^2 / 2 (Eq. 2).
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
+from hgg.core._jit import jit_inline
+from hgg.core.vmath import exp
 
-from hgg.core._jit import jit
 
-
-@jit
+@jit_inline
 def density(alt_m, rho0_kg_m3, scale_height_m, scale=1.0):  # type: ignore[no-untyped-def]
     """Air density of an exponential atmosphere.
 
@@ -22,4 +21,4 @@ def density(alt_m, rho0_kg_m3, scale_height_m, scale=1.0):  # type: ignore[no-un
     Returns:
         Density [kg/m^3], same shape as ``alt_m``.
     """
-    return scale * rho0_kg_m3 * np.exp(-alt_m / scale_height_m)
+    return scale * rho0_kg_m3 * exp(-alt_m / scale_height_m)

@@ -14,12 +14,11 @@ test suite checks this against the inertial-frame angular momentum of a ballisti
 
 from __future__ import annotations
 
-import numpy as np
+from hgg.core._jit import jit_inline
+from hgg.core.vmath import cos, sin
 
-from hgg.core._jit import jit
 
-
-@jit
+@jit_inline
 def state_rates(R, phi, V, gamma, psi, sigma, lift, drag, mass, mu, omega):  # type: ignore[no-untyped-def]
     """Time derivatives of the position and velocity states (Eq. 1a-1f).
 
@@ -40,10 +39,10 @@ def state_rates(R, phi, V, gamma, psi, sigma, lift, drag, mass, mu, omega):  # t
         dgamma/dt [rad/s], dpsi/dt [rad/s]).
     """
     g = mu / (R * R)
-    sg, cg = np.sin(gamma), np.cos(gamma)
-    sp, cp = np.sin(psi), np.cos(psi)
-    sf, cf = np.sin(phi), np.cos(phi)
-    ss, cs = np.sin(sigma), np.cos(sigma)
+    sg, cg = sin(gamma), cos(gamma)
+    sp, cp = sin(psi), cos(psi)
+    sf, cf = sin(phi), cos(phi)
+    ss, cs = sin(sigma), cos(sigma)
     w2r = omega * omega * R
     dR = V * sg
     dtheta = V * cg * cp / (R * cf)
