@@ -215,3 +215,34 @@ def test_parallel_kernel_gives_the_same_numbers():
         return b"".join(out)
 
     assert trace(True) == trace(False)
+
+
+def test_an_episode_does_not_depend_on_its_lane_or_neighbours():
+    """Episode 9 of 11 (second block, second lane) equals the same episode flown alone, bit
+    for bit, including the fine steps near the target, which its neighbours do not take."""
+    from hgg.policy_io import load_policy
+
+    ctrl = load_policy()
+    big = GlideVecEnv(11, "Optim", ALL_ON, False, seed=40)
+    obs = big.reset()
+    ctrl.reset(11)
+    starts = np.ones(11, bool)
+    acts, trace_big, end_big = [], [], None
+    for _ in range(600):
+        a = ctrl.act(obs, big, starts)
+        acts.append(a[9].copy())
+        obs, rew, done, info = big.step(a)
+        trace_big.append((obs[9].tobytes(), rew[9].tobytes()))
+        starts = done
+        if done[9]:
+            end_big = info[9]
+            break
+    assert end_big is not None and end_big["miss_m"] < 1000.0  # it came down near the target
+    alone = GlideVecEnv(1, "Optim", ALL_ON, False, seed=49)
+    alone.reset()
+    for k, a in enumerate(acts):
+        obs, rew, done, info = alone.step(a[None])
+        assert (obs[0].tobytes(), rew[0].tobytes()) == trace_big[k], k
+    assert done[0]
+    assert info[0]["miss_closest_m"] == end_big["miss_closest_m"]
+    assert info[0]["path_sums"] == end_big["path_sums"]
