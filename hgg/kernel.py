@@ -3,6 +3,17 @@
 Both :class:`hgg.envs.GlideEnv` (N = 1) and :class:`hgg.envs.GlideVecEnv` (any N) call
 :func:`step_batch` and :func:`observe_batch`; nothing else integrates the equations of motion.
 
+How it is fast: episodes go through in blocks of W = 8 lanes. Within a guidance step, each
+integration step runs the right-hand side (:func:`_rates_lane`) and the checks after the
+step (:func:`_after_step`) as loops over the 8 lanes that LLVM turns into SIMD code, one
+instruction for all 8 episodes (AVX-512; 2 x 4 on AVX2). That needs three things: the
+physics written branch-free with scalar arguments and inlined into the loop, elementary
+functions the vectoriser can widen (:mod:`hgg.core.vmath`; libm calls stay scalar), and a
+block workspace in which the compiler can see that rows do not overlap (one flat array,
+rows at fixed offsets; ``F_*`` below). Everything else (actions, observation, reward,
+metrics) runs once per episode per guidance step, in scalar code. Every lane runs the same
+instructions, so an episode's numbers do not depend on its place in the batch (tested).
+
 Array layout (all float64 unless said):
 
 * ``X`` (N, 10) state: R, theta, phi, V, gamma, psi, alpha, sigma [m, rad, rad, m/s, rad,
@@ -25,10 +36,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from hgg.core import vmath
 from hgg.core._jit import FASTMATH, jit, jit_inline
 from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
-from hgg.core import vmath
 from hgg.core.constraints import dynamic_pressure, heating_rate, load
 from hgg.core.eom import state_rates
 from hgg.core.geometry import (

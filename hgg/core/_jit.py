@@ -1,10 +1,12 @@
 """The one numba compilation setting shared by the physics and the kernel.
 
-Fast-math is limited to flags that keep NaN and infinity semantics (no ``nnan``/``ninf``)
-and the order of additions (no ``reassoc``, which would undo the range reductions of
-:mod:`hgg.core.vmath`):
-fused multiply-add, reciprocal and reassociation, approximate library functions. Results
-are deterministic for a given machine; they differ from strict IEEE evaluation at round-off.
+Fast-math is limited to fused multiply-add, reciprocals, the sign of zero and approximate
+library functions. It keeps NaN and infinity semantics (no ``nnan``/``ninf``) and the order
+of additions (no ``reassoc``, which would undo the range reductions of :mod:`hgg.core.vmath`
+and could make a vectorised lane differ from a scalar one). Division by zero gives inf or
+NaN as in NumPy (``error_model="numpy"``) rather than raising: the Python check would put a
+branch in every division and stop the kernel's loops from vectorising. Results are
+deterministic for a given machine; they differ from strict IEEE evaluation at round-off.
 
 numba checks a cached function against its own source file only, so an edit to
 ``hgg/core/eom.py`` would leave a cached kernel running the old physics. The cache therefore
