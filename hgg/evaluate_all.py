@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -31,7 +32,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--page", default=None, help="write the results page here (docs/results.md)")
     p.add_argument("--no-lqr", action="store_true", help="skip the LQR benchmark")
     p.add_argument("--reference", default=None, help="LQR reference trajectory file")
-    p.add_argument("--logdir", default=None, help="TensorBoard run(s) for Figs. 4-5 (runs/)")
+    p.add_argument("--logdir", default=None,
+                   help="learning curves for Figs. 4-5: a CSV or TensorBoard run (default: the "
+                        "model's own, see hgg.figures.learning_log_for)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,7 +62,14 @@ def run(args: argparse.Namespace) -> int:
             print(f"hgg eval-all: LQR not available ({why}); Tables 10-11 skipped",
                   file=sys.stderr)
     got = tables.build_tables(args.out)
-    figures.make_figures(args.out, logdir=args.logdir)
+    logdir = args.logdir
+    if logdir is None:
+        # Figs. 4-5 show how the evaluated policy itself was trained, not the newest run.
+        from hgg.policy_io import SHIPPED_MODEL_DIR
+
+        found = figures.learning_log_for(args.model or SHIPPED_MODEL_DIR)
+        logdir = str(found) if found else os.devnull + ".csv"
+    figures.make_figures(args.out, logdir=logdir)
     if args.page:
         tables.render_page(args.out, args.page)
     print(tables._md(got["table7"], tables.ACC_MD, ("Case", "Source")))

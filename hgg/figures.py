@@ -186,12 +186,24 @@ def find_event_dirs(root: str | os.PathLike[str]) -> list[Path]:
     return sorted(dirs, key=lambda d: dirs[d])
 
 
+LEARNING_CURVES = "learning_curves.csv"
+"""File name of a model's learning curves, kept beside an exported policy (column ``step``,
+then one column per scalar tag)."""
+
+
 def read_scalars(logdir: str | os.PathLike[str]) -> dict[str, pd.Series]:
-    """Every scalar series in the TensorBoard event files of ``logdir`` (one run folder).
+    """Every scalar series of a run: its TensorBoard event files, or a learning-curve CSV.
+
+    Args:
+        logdir: a run folder with event files, or a CSV as :func:`export_learning_curves`
+            writes.
 
     Returns:
         tag -> Series of values indexed by step (later writes win on a repeated step).
     """
+    if Path(logdir).suffix == ".csv":
+        table = pd.read_csv(logdir).set_index("step")
+        return {str(t): table[t].dropna().rename(str(t)) for t in table.columns}
     from tensorboard.backend.event_processing import event_accumulator
 
     acc = event_accumulator.EventAccumulator(str(logdir), size_guidance={"scalars": 0})
@@ -202,6 +214,39 @@ def read_scalars(logdir: str | os.PathLike[str]) -> dict[str, pd.Series]:
         s = pd.Series([e.value for e in ev], index=[e.step for e in ev], name=tag)
         out[tag] = s[~s.index.duplicated(keep="last")].sort_index()
     return out
+
+
+def export_learning_curves(logdir: str | os.PathLike[str], out_csv: str | os.PathLike[str]
+                           ) -> Path:
+    """Write the episode statistics of a TensorBoard run (``episode/*`` and ``rollout/*``
+    tags; ``logdir`` may be a run folder or any folder above its event files) as one CSV, small enough to keep beside the exported policy for Figs. 4-5."""
+    runs = find_event_dirs(logdir)
+    if not runs:
+        raise ValueError(f"no TensorBoard event files under {logdir}")
+    sc = {t: v for t, v in read_scalars(runs[-1]).items()
+          if t.startswith(("episode/", "rollout/"))}
+    if not sc:
+        raise ValueError(f"no episode/* or rollout/* scalars in {logdir}")
+    table = pd.DataFrame(sc).sort_index()
+    table.index.name = "step"
+    out = Path(out_csv)
+    table.to_csv(out, float_format="%.6g")
+    return out
+
+
+def learning_log_for(model: str | os.PathLike[str]) -> Path | None:
+    """Where a policy's own learning curves are: the model folder's ``learning_curves.csv``,
+    else the nearest folder above the model that holds TensorBoard event files (a model
+    saved inside its training run); ``None`` if neither exists."""
+    path = Path(model).resolve()
+    folder = path if path.is_dir() else path.parent
+    if (folder / LEARNING_CURVES).exists():
+        return folder / LEARNING_CURVES
+    for parent in [folder, *folder.parents][:4]:
+        runs = find_event_dirs(parent)
+        if runs:
+            return runs[-1]
+    return None
 
 
 def _pick(tags: Sequence[str], *patterns: str) -> str | None:
@@ -313,8 +358,9 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
         results_dir: results folder with ``policy/`` and/or ``lqr/`` (each with
             ``episodes.csv`` and ``trajectory.csv``).
         out_dir: where to write (default ``results_dir/figures``).
-        logdir: a TensorBoard run folder, or a folder of runs (the newest is used); default
-            ``runs``; Figs. 4-5 are skipped when none is found.
+        logdir: for Figs. 4-5, a learning-curve CSV, a TensorBoard run folder, or a folder of
+            runs (the newest is used); default ``runs``; the figures are skipped when none
+            is found.
         quiet: do not print what was skipped.
 
     Returns:
@@ -343,7 +389,10 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
             written += fig8_constraints(traj, out / f"fig8_constraints{suffix}", title=title)
         else:
             note(f"no {tr}, skipping Figs. 7-8{suffix}")
-    runs = find_event_dirs(logdir if logdir is not None else "runs")
+    if logdir is not None and Path(logdir).suffix == ".csv":
+        runs = [Path(logdir)] if Path(logdir).exists() else []
+    else:
+        runs = find_event_dirs(logdir if logdir is not None else "runs")
     if runs:
         got = fig4_fig5_learning(runs[-1], out)
         if not got:

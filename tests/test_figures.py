@@ -84,3 +84,33 @@ def test_make_figures_from_results_folder(tmp_path):
     assert {"fig6_accuracy.png", "fig7_trajectory.pdf", "fig8_constraints.png"} <= names
     assert cli_main(["figures", "--results", str(tmp_path / "nothing"),
                      "--logdir", str(tmp_path / "none")]) == 1
+
+
+def test_learning_curves_round_trip_through_csv_and_are_found_beside_a_model(tmp_path):
+    run = tmp_path / "runs" / "ppo_1"
+    _event_file(run / "tb" / "RecurrentPPO_1", ["episode/return_mean", "episode/miss_m_mean",
+                                                 "episode/length_mean", "train/loss"])
+    (run / "best").mkdir()
+    # a model saved inside its training run: the run's own event files are found
+    assert figures.learning_log_for(run / "best") == run / "tb" / "RecurrentPPO_1"
+    csv = figures.export_learning_curves(run, run / "best" / figures.LEARNING_CURVES)
+    back = figures.read_scalars(csv)
+    assert set(back) == {"episode/return_mean", "episode/miss_m_mean", "episode/length_mean"}
+    np.testing.assert_allclose(back["episode/return_mean"].to_numpy(),
+                               100.0 + np.arange(0, 50000, 5000) / 1000.0)
+    # once exported, the CSV beside the model wins
+    assert figures.learning_log_for(run / "best") == csv
+    paths = figures.make_figures(tmp_path / "no-results", tmp_path / "out", logdir=csv)
+    _written(paths, "fig4_reward")
+    _written(paths, "fig5_miss")
+    with pytest.raises(ValueError, match="no TensorBoard event files"):
+        figures.export_learning_curves(tmp_path / "empty", tmp_path / "x.csv")
+
+
+def test_the_shipped_policy_carries_its_learning_curves():
+    from hgg.policy_io import SHIPPED_MODEL_DIR
+
+    found = figures.learning_log_for(SHIPPED_MODEL_DIR)
+    assert found is not None and found.name == figures.LEARNING_CURVES
+    sc = figures.read_scalars(found)
+    assert sc["episode/return_mean"].index.max() > 3_000_000  # the whole run, past the kept check
