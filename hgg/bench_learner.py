@@ -4,7 +4,9 @@ Both learners run RecurrentPPO with the main config's algorithm settings (64 env
 steps, 4 minibatches, 10 epochs, VecNormalize) on the batched "Optim" env, in this one
 process with one torch thread. The network is the same for both: Table 5's 90-unit tanh
 layer, LSTM 42 and a 20 / 5 unit head; the stock policy cannot narrow the critic's recurrent
-layer, so both use 42 there, and a third row adds ours with Table 5's 21-unit critic.
+layer, so both use 42 there, and a third row adds ours with Table 5's 21-unit critic. A
+fourth row trains that network on sequences of at most 16 steps (truncated BPTT,
+``zoo_configs/ppo_lstm_optim_tbptt.yml``).
 
 Reported per row: env steps per second of wall time (``steps_per_s``) and of this
 process's CPU time (``cpu_steps_per_s``; less sensitive to other load on a shared machine).
@@ -36,7 +38,8 @@ def _policy_kwargs(critic_hidden: int | None) -> dict[str, Any]:
     return kw
 
 
-def _one(name: str, policy: Any, kwargs: dict[str, Any], n_envs: int, steps: int) -> dict[str, Any]:
+def _one(name: str, policy: Any, kwargs: dict[str, Any], n_envs: int, steps: int,
+         max_length: int | None = None) -> dict[str, Any]:
     from sb3_contrib import RecurrentPPO
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -49,10 +52,18 @@ def _one(name: str, policy: Any, kwargs: dict[str, Any], n_envs: int, steps: int
         learning_rate=1e-3, policy_kwargs=kwargs, seed=0, verbose=0,
     )
     rollout = n_envs * n_steps
-    model.learn(rollout)  # warm-up: compilation, first allocations
+
+    def callback() -> Any:
+        if max_length is None:
+            return None
+        from callbacks.truncated_bptt import TruncatedBPTTCallback
+
+        return TruncatedBPTTCallback(max_length)
+
+    model.learn(rollout, callback=callback())  # warm-up: compilation, first allocations
     todo = max(rollout, -(-steps // rollout) * rollout)
     t_wall, t_cpu = time.perf_counter(), time.process_time()
-    model.learn(todo, reset_num_timesteps=False)
+    model.learn(todo, reset_num_timesteps=False, callback=callback())
     wall, cpu = time.perf_counter() - t_wall, time.process_time() - t_cpu
     env.close()
     return {
@@ -74,7 +85,8 @@ def run(n_envs: int = 64, steps: int = 3 * 16384, table5: bool = True) -> list[d
         n_envs: parallel envs.
         steps: env steps timed per learner (rounded up to whole rollouts), after one
             warm-up rollout.
-        table5: add a row for the exact Table 5 network (21-unit critic recurrent layer).
+        table5: add rows for the exact Table 5 network (21-unit critic recurrent layer),
+            with whole sequences and with truncated BPTT (``callbacks.truncated_bptt``).
 
     Returns:
         One dict per learner: ``learner``, ``policy``, ``n_envs``, ``steps``, ``wall_s``,
@@ -93,6 +105,8 @@ def run(n_envs: int = 64, steps: int = 3 * 16384, table5: bool = True) -> list[d
     ]
     if table5:
         rows.append(_one("fused-table5", FusedLstmPolicy, _policy_kwargs(21), n_envs, steps))
+        rows.append(_one("fused-table5, sequences <= 16 (truncated BPTT)", FusedLstmPolicy,
+                         _policy_kwargs(21), n_envs, steps, max_length=16))
     base = rows[0]
     for r in rows[1:]:
         r["speedup"] = round(r["steps_per_s"] / base["steps_per_s"], 2)

@@ -171,10 +171,11 @@ def test_cli_reports_bad_config(tmp_path, capsys) -> None:
     assert "n_stepz" in capsys.readouterr().err
 
 
-def test_rl_zoo3_accepts_the_config(tmp_path) -> None:
+@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_lstm_optim_tbptt.yml"])
+def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
     cmd = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo_lstm", "--env", ENV,
-        "--gym-packages", "hgg", "--conf-file", str(ROOT / "zoo_configs" / "ppo_lstm_optim.yml"),
+        "--gym-packages", "hgg", "--conf-file", str(ROOT / "zoo_configs" / name),
         "-n", "128", "--eval-freq", "-1", "--log-folder", str(tmp_path), "--seed", "1",
         "-params", "n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
     ]

@@ -1,0 +1,43 @@
+# The main config (zoo_configs/ppo_lstm_optim.yml) with truncated backpropagation through
+# time: the LSTM is trained on sequences of at most 16 guidance steps, each resumed from the
+# recurrent state stored during the rollout (callbacks/truncated_bptt.py). Everything else is
+# identical. On this project's 2-core machine it trains about 1.5x faster per env step and,
+# in `python -m hgg.bench_train`, reached 99 % success in a fraction of the wall time of the
+# main config (numbers in docs/training.md). The shipped policy was trained with the main
+# config, before this option existed.
+#   hgg train --config zoo_configs/ppo_lstm_optim_tbptt.yml --seed 0
+#   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
+#       --conf-file zoo_configs/ppo_lstm_optim_tbptt.yml
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 8000000
+  policy: hgg.policies.FusedLstmPolicy
+  # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
+  # reward scaling as well.
+  normalize: {norm_obs: true, norm_reward: true}
+  # 64 envs x 256 steps = 16384 steps, about 60-80 episodes per rollout (paper: ~60).
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: lin_1.5e-3
+  clip_range: 0.2
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch: {pi: [20], vf: [5]}
+    activation_fn: tanh
+  env_kwargs: {scenario: Optim}
+  callback:
+    - callbacks.episode_stats.EpisodeStatsCallback
+    - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+    - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+    - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
