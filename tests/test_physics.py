@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from hgg import kernel as kn
 from hgg.core import aerodynamics, atmosphere, constraints, eom
-from hgg.core.integrator import make_rk4
+from hgg.core.integrator import make_rk4_lanes
 from hgg.envs import GlideEnv
 from hgg.randomisation import nominal_episode
 
@@ -332,14 +332,20 @@ def test_rk4_step_matches_fourth_order_taylor_polynomial():
     from numba import njit
 
     @njit
-    def decay(x, args, out):
-        out[0] = -args[0] * x[0]
+    def decay(F, src, dst, rate):
+        for lane in range(4):
+            F[dst * 4 + lane] = -rate * F[src * 4 + lane]
 
-    rk4 = make_rk4(decay)
-    x = np.array([1.0])
-    rk4(x, 0.5, (2.0,), np.zeros((5, 1)))
-    z = -1.0  # h * lambda
-    assert x[0] == pytest.approx(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24, rel=1e-15)
+    # one state component, 4 lanes; rows: x, k1..k4 and trial, step
+    rk4 = make_rk4_lanes(decay, 1, 4, 0, 1, 6)
+    F = np.zeros(7 * 4)
+    F[0:4] = 1.0
+    F[24:28] = [0.5, 0.25, 0.0, 1.0]  # each lane's step; 0 leaves a lane as it was
+    rk4(F, 2.0)
+    for lane, h in enumerate(F[24:28]):
+        z = -2.0 * h  # h * lambda
+        assert F[lane] == pytest.approx(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24, rel=1e-15)
+    assert F[2] == 1.0
 
 
 # -- actuator model (Eqs. 3-5), AoA hold, limits ------------------------------------------------
