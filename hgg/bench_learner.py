@@ -6,7 +6,7 @@ process with one torch thread. The network is the same for both: Table 5's 90-un
 layer, LSTM 42 and a 20 / 5 unit head; the stock policy cannot narrow the critic's recurrent
 layer, so both use 42 there, and a third row adds ours with Table 5's 21-unit critic. A
 fourth row trains that network on sequences of at most 16 steps (truncated BPTT,
-``zoo_configs/ppo_lstm_optim_tbptt.yml``).
+as ``zoo_configs/ppo_lstm_optim.yml`` does).
 
 Reported per row: env steps per second of wall time (``steps_per_s``) and of this
 process's CPU time (``cpu_steps_per_s``; less sensitive to other load on a shared machine).

@@ -18,7 +18,7 @@ def _block() -> dict:
     return yaml.safe_load(MAIN.read_text())[ENV]
 
 
-@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_gru_optim.yml", "ppo_lstm_optim_tbptt.yml"])
+@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_gru_optim.yml", "ppo_lstm_optim_fullseq.yml"])
 def test_shipped_configs_load(name: str) -> None:
     cfg = load_config(ROOT / "zoo_configs" / name)
     assert cfg.n_envs == 64

@@ -171,7 +171,7 @@ def test_cli_reports_bad_config(tmp_path, capsys) -> None:
     assert "n_stepz" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_lstm_optim_tbptt.yml"])
+@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_lstm_optim_fullseq.yml"])
 def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
     cmd = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo_lstm", "--env", ENV,

@@ -1,4 +1,6 @@
-# RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM.
+# RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM, trained with
+# truncated backpropagation through time (sequences of at most 16 guidance steps, each resumed
+# from the recurrent state stored in the rollout; callbacks/truncated_bptt.py).
 # Used by `make train` (hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0); the same
 # file works with
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
@@ -8,7 +10,10 @@
 # the KL servo (Sec. III) steers the clip range to its target and may only lower the rate
 # (lr_factor_max 1). Its target, 0.02, is for SB3's approx_kl after 10 epochs of 4 minibatches;
 # the paper's 0.001 (for its own update scheme) holds the clip range at its floor here.
-# The shipped policy (models/README.md) was trained with these settings (seed 1).
+# The shipped policy (models/README.md) was trained with this file (seed 1); the best check
+# came at 1.5M steps, and later checks were worse: the run can be stopped there.
+# zoo_configs/ppo_lstm_optim_fullseq.yml is the same without truncated BPTT (the recipe of the
+# first shipped policy); docs/training.md compares the two.
 # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
@@ -40,5 +45,6 @@ hgg/HypersonicGlide-v0:
   env_kwargs: {scenario: Optim}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
+    - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}

@@ -1,6 +1,7 @@
 # The adaptive tracking controller of the paper's Sec. V.C: exactly the set-up of
-# ppo_lstm_optim.yml (the shipped guidance policy's), but the reference velocity field is
-# tabulated from the shipped guidance policy's own "Ideal" flight instead of Eqs. 15-18.
+# ppo_lstm_optim_fullseq.yml (the first shipped guidance policy's, whole training sequences),
+# but the reference velocity field is tabulated from that policy's own "Ideal" flight instead
+# of Eqs. 15-18 (docs/tracking.md).
 # Record the profile first, then train:
 #   python -m hgg.tracking --out models/tracking/ideal_profile.npz
 #   hgg train --config zoo_configs/ppo_lstm_tracking.yml --seed 1

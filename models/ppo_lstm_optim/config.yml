@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ppo_lstm_optim_decay.yml)
+# hgg train run config (block used, from zoo_configs/ppo_lstm_optim_tbptt.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 8000000
@@ -33,6 +33,8 @@ hgg/HypersonicGlide-v0:
     scenario: Optim
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
+  - callbacks.truncated_bptt.TruncatedBPTTCallback:
+      max_length: 16
   - callbacks.kl_servo.KLServoCallback:
       kl_target: 0.02
       lr_factor_max: 1.0
@@ -42,10 +44,16 @@ hgg/HypersonicGlide-v0:
       seed: 1000000
 
 # --- source file ---
-# # Variant of ppo_lstm_optim.yml for a converged policy: the learning rate falls linearly from
-# # 1.5e-3 to 0 over the run (the zoo's lin_ schedule) and the KL servo may only lower it
-# # (lr_factor_max 1); the clip range is servoed as in the main config.
-# # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
+# # The main config (zoo_configs/ppo_lstm_optim.yml) with truncated backpropagation through
+# # time: the LSTM is trained on sequences of at most 16 guidance steps, each resumed from the
+# # recurrent state stored during the rollout (callbacks/truncated_bptt.py). Everything else is
+# # identical. On this project's 2-core machine it trains about 1.5x faster per env step and,
+# # in `python -m hgg.bench_train`, reached 99 % success in a fraction of the wall time of the
+# # main config (numbers in docs/training.md). The shipped policy was trained with the main
+# # config, before this option existed.
+# #   hgg train --config zoo_configs/ppo_lstm_optim_tbptt.yml --seed 0
+# #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
+# #       --conf-file zoo_configs/ppo_lstm_optim_tbptt.yml
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
 #   n_timesteps: 8000000
@@ -76,5 +84,6 @@ hgg/HypersonicGlide-v0:
 #   env_kwargs: {scenario: Optim}
 #   callback:
 #     - callbacks.episode_stats.EpisodeStatsCallback
+#     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
 #     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
 #     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}

@@ -1,13 +1,18 @@
-# The main config (zoo_configs/ppo_lstm_optim.yml) with truncated backpropagation through
-# time: the LSTM is trained on sequences of at most 16 guidance steps, each resumed from the
-# recurrent state stored during the rollout (callbacks/truncated_bptt.py). Everything else is
-# identical. On this project's 2-core machine it trains about 1.5x faster per env step and,
-# in `python -m hgg.bench_train`, reached 99 % success in a fraction of the wall time of the
-# main config (numbers in docs/training.md). The shipped policy was trained with the main
-# config, before this option existed.
-#   hgg train --config zoo_configs/ppo_lstm_optim_tbptt.yml --seed 0
+# RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM, trained on
+# whole sequences (sb3-contrib's default). The main config, zoo_configs/ppo_lstm_optim.yml, is this
+# file plus truncated BPTT, which reaches 99 % success in about half the wall time
+# (docs/training.md).
+#   hgg train --config zoo_configs/ppo_lstm_optim_fullseq.yml --seed 0
+# and with
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
-#       --conf-file zoo_configs/ppo_lstm_optim_tbptt.yml
+#       --conf-file zoo_configs/ppo_lstm_optim_fullseq.yml
+# Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
+# The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
+# the KL servo (Sec. III) steers the clip range to its target and may only lower the rate
+# (lr_factor_max 1). Its target, 0.02, is for SB3's approx_kl after 10 epochs of 4 minibatches;
+# the paper's 0.001 (for its own update scheme) holds the clip range at its floor here.
+# The first shipped policy (models/README.md, "History") was trained with these settings (seed 1).
+# Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 8000000
@@ -38,6 +43,5 @@ hgg/HypersonicGlide-v0:
   env_kwargs: {scenario: Optim}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
-    - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
