@@ -27,6 +27,7 @@ Array layout (all float64 unless said):
 * ``ONOISE`` (N, Kmax, 9) sensor scale-factor error per guidance step [-].
 * ``ACC`` (N, NA) per-episode accumulators, columns ``A_*``.
 * ``MET`` (N, NM) terminal metrics, columns ``M_*``, written when an episode ends.
+* ``F`` (ceil(N / W), NF * W) block workspace, rows ``F_*``, from :func:`make_workspace`.
 """
 
 from __future__ import annotations

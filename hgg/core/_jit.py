@@ -52,7 +52,9 @@ def jit(f: F) -> F:
 def jit_inline(f: F) -> F:
     """:func:`jit`, and inlined into compiled callers at numba's IR level.
 
-    For the per-lane physics: LLVM vectorises a loop over lanes only if the whole body is one
-    function, and it does not inline numba functions across their separate modules by itself.
+    For the per-lane physics: LLVM vectorises a loop over lanes only if its whole body is one
+    function, and it will not inline a numba function as large as the equations of motion into
+    its caller. Use it only for functions with scalar arguments: an inlined array argument
+    brings reference counting into the loop, which stops the vectoriser.
     """
     return njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")(f)  # type: ignore[return-value]
