@@ -8,9 +8,10 @@ call stays a scalar call of about 20 ns and the physics costs about 100 ns per r
 side. The functions below are plain arithmetic (range reduction, then a polynomial), which
 the vectoriser handles like any other multiply and add.
 
-Accuracy: within about 1 ulp of the correctly rounded result for the arguments the physics
-meets (|x| below 1e5 rad for the trigonometric functions); the test suite checks them
-against NumPy over wide ranges. Round-off differs from libm, so a trajectory differs from
+Accuracy, checked by the test suite against NumPy (libm) over wide ranges: sine and cosine
+within 2 ulp for |x| below 1e4 rad, exponential and logarithm within 1 ulp, power (as
+exp(y log x)) within a few 1e-15 relative. Subnormal arguments and |x| far above 1e5 rad are
+outside what the physics meets and are not handled with care. Round-off differs from libm, so a trajectory differs from
 one integrated with ``np.sin`` at the 1e-16 level; results are still deterministic.
 
 From Python, the names are NumPy's own functions (``sin(x)`` is ``np.sin(x)``), so the
