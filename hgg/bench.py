@@ -97,6 +97,18 @@ def run_env_bench(quick: bool = False) -> list[dict[str, Any]]:
     return rows
 
 
+def _targets(rows: list[dict[str, Any]]) -> str:
+    """The measured serial N = 64 row against issue 2's targets (<= 1.5 µs, >= 40x)."""
+    row = next(r for r in rows if r["env"] == "GlideVecEnv serial" and r["N"] == 64)
+    us, ratio = row["us_per_env_step"], row["ratio_to_gym"]
+    return (
+        f"Targets, GlideVecEnv serial at N = 64: {us:.2f} µs per env-step (target <= 1.5: "
+        f"{'met' if us <= 1.5 else 'not met'}); {ratio:.1f}x the Gymnasium env (target >= 40: "
+        f"{'met' if ratio >= 40 else 'not met'}; the Gymnasium env steps the same compiled "
+        "kernel, so its cost is mostly Python).\n"
+    )
+
+
 def _markdown(rows: list[dict[str, Any]], cols: list[str]) -> str:
     head = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
     body = ""
@@ -127,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     env_rows = run_env_bench(args.quick)
     text = "# hgg benchmark\n\n" + header + "\n\n## Environments (Optim)\n\n"
     text += _markdown(env_rows, ["env", "N", "steps_per_s", "us_per_env_step", "ratio_to_gym"])
+    text += "\n" + _targets(env_rows)
     print(text, flush=True)
     result: dict[str, Any] = {"machine": header, "env": env_rows}
     if not args.no_learner:
