@@ -82,14 +82,10 @@ class DeterministicEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, Any]:
         """Evaluate the current policy now; returns the summary (see ``summarise_episodes``)."""
-        from hgg.policy_io import PolicyController, fly_episodes, summarise_episodes
+        from hgg.policy_io import controller_for_model, fly_episodes, summarise_episodes
 
         m: Any = self.model
-        vn = m.get_vec_normalize_env()
-        if vn is not None and vn.norm_obs:
-            ctrl = PolicyController(m.policy, vn.obs_rms.mean, vn.obs_rms.var, vn.clip_obs, vn.epsilon)
-        else:
-            ctrl = PolicyController(m.policy, None, None)
+        ctrl = controller_for_model(m)
         t = time.perf_counter()
         infos = fly_episodes(ctrl, self.n_episodes, self.scenario, seed=self.seed)
         summary: dict[str, Any] = summarise_episodes(infos)

@@ -30,6 +30,7 @@ __all__ = [
     "PolicyController",
     "PolicyLoadError",
     "SHIPPED_MODEL_DIR",
+    "controller_for_model",
     "export_policy",
     "fly_episodes",
     "load_policy",
@@ -267,6 +268,18 @@ def _load_zip(path: Path) -> PolicyController:
             if np.shape(mean) != (obs_dim,):
                 raise PolicyLoadError(f"{stats}: statistics of the wrong size")
     return PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})")
+
+
+def controller_for_model(model: Any) -> PolicyController:
+    """A deterministic controller for a model being trained: its policy, and the observation
+    statistics of its VecNormalize wrapper if it normalises observations (read now, so later
+    updates of the running statistics do not change this controller's view)."""
+    vn = model.get_vec_normalize_env()
+    if vn is not None and vn.norm_obs:
+        return PolicyController(
+            model.policy, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon
+        )
+    return PolicyController(model.policy, None, None)
 
 
 def load_policy(path: str | Path | None = None) -> PolicyController:
