@@ -7,6 +7,8 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from callbacks._every import Every
+
 __all__ = ["RunCheckpointCallback"]
 
 
@@ -31,12 +33,11 @@ class RunCheckpointCallback(BaseCallback):
         self.save_freq = int(save_freq)
         self.save_path = Path(save_path or "checkpoints")
         self.keep = int(keep)
-        self._next = None  # type: int | None
+        self._every = Every(self.save_freq)
 
     def _init_callback(self) -> None:
         self.save_path.mkdir(parents=True, exist_ok=True)
-        n = self.model.num_timesteps  # type: ignore[union-attr]
-        self._next = (n // self.save_freq + 1) * self.save_freq
+        self._every.start(self.model.num_timesteps)  # type: ignore[union-attr]
 
     def save_now(self, tag: str | None = None) -> Path:
         """Save the model and normalisation statistics now; returns the ``.zip`` path."""
@@ -57,10 +58,9 @@ class RunCheckpointCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         m: Any = self.model
-        if self._next is None or m.num_timesteps < self._next:
+        if not self._every.due(m.num_timesteps):
             return
         self.save_now()
-        self._next = (m.num_timesteps // self.save_freq + 1) * self.save_freq
         if self.keep > 0:
             old = sorted(self.save_path.glob("step_*.zip"))[: -self.keep]
             for z in old:

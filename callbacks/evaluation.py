@@ -9,6 +9,8 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from callbacks._every import Every
+
 __all__ = ["DeterministicEvalCallback"]
 
 
@@ -53,7 +55,7 @@ class DeterministicEvalCallback(BaseCallback):
         self.stop_at_success = stop_at_success
         self.history: list[dict[str, Any]] = []
         self.best_key: tuple[float, float] | None = None
-        self._next: int | None = None
+        self._every = Every(self.eval_freq)
         self._stop = False
         self._t0 = time.perf_counter()
 
@@ -65,8 +67,7 @@ class DeterministicEvalCallback(BaseCallback):
                 self.scenario = "Optim"
             if not hasattr(self.scenario, "mission"):  # not a Scenario object
                 self.scenario = "Optim"
-        n = self.model.num_timesteps  # type: ignore[union-attr]
-        self._next = (n // self.eval_freq + 1) * self.eval_freq
+        self._every.start(self.model.num_timesteps)  # type: ignore[union-attr]
         if self.save_path:
             self.save_path.mkdir(parents=True, exist_ok=True)
             log = self.save_path / "evaluations.jsonl"
@@ -99,9 +100,8 @@ class DeterministicEvalCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         m: Any = self.model
-        if self._next is None or m.num_timesteps < self._next:
+        if not self._every.due(m.num_timesteps):
             return
-        self._next = (m.num_timesteps // self.eval_freq + 1) * self.eval_freq
         s = self.evaluate()
         self.history.append(s)
         for k in ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m",

@@ -15,6 +15,8 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from callbacks._every import Every
+
 __all__ = ["ScenarioMonitorCallback"]
 
 _LOGGED = ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m", "speed_err_mean_mps")
@@ -59,11 +61,10 @@ class ScenarioMonitorCallback(BaseCallback):
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
         self.history: list[dict[str, Any]] = []
-        self._next: int | None = None
+        self._every = Every(self.eval_freq)
 
     def _init_callback(self) -> None:
-        n = self.model.num_timesteps  # type: ignore[union-attr]
-        self._next = (n // self.eval_freq + 1) * self.eval_freq
+        self._every.start(self.model.num_timesteps)  # type: ignore[union-attr]
 
     def _on_step(self) -> bool:
         return True
@@ -72,9 +73,8 @@ class ScenarioMonitorCallback(BaseCallback):
         from hgg.policy_io import controller_for_model, fly_episodes, summarise_episodes
 
         m: Any = self.model
-        if self._next is None or m.num_timesteps < self._next:
+        if not self._every.due(m.num_timesteps):
             return
-        self._next = (m.num_timesteps // self.eval_freq + 1) * self.eval_freq
         ctrl = controller_for_model(m)
         for name in self.scenarios:
             t = time.perf_counter()

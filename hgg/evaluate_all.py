@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -68,8 +67,8 @@ def run(args: argparse.Namespace) -> int:
         from hgg.policy_io import SHIPPED_MODEL_DIR
 
         found = figures.learning_log_for(args.model or SHIPPED_MODEL_DIR)
-        logdir = str(found) if found else os.devnull + ".csv"
-    figures.make_figures(args.out, logdir=logdir)
+        logdir = str(found) if found else None
+    figures.make_figures(args.out, logdir=logdir, learning_curves=logdir is not None)
     if args.page:
         tables.render_page(args.out, args.page)
     print(tables._md(got["table7"], tables.ACC_MD, ("Case", "Source")))

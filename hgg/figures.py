@@ -350,8 +350,8 @@ def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLik
 
 # -- everything --------------------------------------------------------------------------------
 def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None,
-                 logdir: str | os.PathLike[str] | None = None, quiet: bool = False
-                 ) -> list[Path]:
+                 logdir: str | os.PathLike[str] | None = None, quiet: bool = False,
+                 learning_curves: bool = True) -> list[Path]:
     """Draw every figure the saved results allow.
 
     Args:
@@ -362,6 +362,7 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
             runs (the newest is used); default ``runs``; the figures are skipped when none
             is found.
         quiet: do not print what was skipped.
+        learning_curves: ``False`` skips Figs. 4-5 (no learning curves known for the policy).
 
     Returns:
         Paths written.
@@ -389,6 +390,9 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
             written += fig8_constraints(traj, out / f"fig8_constraints{suffix}", title=title)
         else:
             note(f"no {tr}, skipping Figs. 7-8{suffix}")
+    if not learning_curves:
+        note("no learning curves for this policy, skipping Figs. 4-5")
+        return written
     if logdir is not None and Path(logdir).suffix == ".csv":
         runs = [Path(logdir)] if Path(logdir).exists() else []
     else:

@@ -103,6 +103,9 @@ def test_learning_curves_round_trip_through_csv_and_are_found_beside_a_model(tmp
     paths = figures.make_figures(tmp_path / "no-results", tmp_path / "out", logdir=csv)
     _written(paths, "fig4_reward")
     _written(paths, "fig5_miss")
+    # a policy with no known learning curves: Figs. 4-5 are left out, not taken from elsewhere
+    assert figures.make_figures(tmp_path / "no-results", tmp_path / "out3", logdir=csv,
+                                learning_curves=False) == []
     with pytest.raises(ValueError, match="no TensorBoard event files"):
         figures.export_learning_curves(tmp_path / "empty", tmp_path / "x.csv")
 
