@@ -1,4 +1,9 @@
-"""Periodic deterministic evaluation on fresh episodes; keeps the best policy of a run."""
+"""Periodic deterministic evaluation on fresh episodes; keeps the best policy of a run.
+
+Which check is "best" is the run's selection rule, and it may use only the training scenario
+and hgg's own validation conditions (:data:`hgg.scenarios.VALIDATION_SCENARIOS`), never a
+Table 6 test row: see :func:`selection_key`.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,43 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from callbacks._every import Every
 
-__all__ = ["DeterministicEvalCallback"]
+__all__ = ["DeterministicEvalCallback", "OPTIM_BAR", "meets_bar", "selection_key"]
+
+OPTIM_BAR: dict[str, float] = {
+    "success_rate": 0.999, "violation_rate": 0.0, "miss_mean_m": 47.0, "miss_max_m": 135.0,
+}
+"""The "Optim bar": the paper's Optim row (Table 7) as a pass mark for a check."""
+
+
+def meets_bar(summary: dict[str, Any], bar: dict[str, float] = OPTIM_BAR) -> bool:
+    """Whether a check's summary clears the Optim bar (success and violations, miss mean/max)."""
+    return (
+        summary["success_rate"] >= bar["success_rate"]
+        and summary["violation_rate"] <= bar["violation_rate"]
+        and summary["miss_mean_m"] <= bar["miss_mean_m"]
+        and summary["miss_max_m"] <= bar["miss_max_m"]
+    )
+
+
+def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[float, ...]:
+    """The key that ranks checks (higher is better).
+
+    Without validation results: success on the check, then the lower mean miss. With them
+    (``summary["validation"]``, name -> summary): first whether the training-scenario check
+    reaches ``success_bar``, then the worst success rate over the check and the validation
+    conditions, then the check's success, then the lower mean miss. A policy is so chosen for
+    holding up off the training conditions as long as it flies them well, which Optim checks
+    alone cannot see (models/README.md: generalisation fades while the Optim checks improve).
+    """
+    miss = float(summary["miss_mean_m"])
+    if miss != miss:  # NaN sorts last
+        miss = float("inf")
+    val = summary.get("validation") or {}
+    if not val:
+        return (float(summary["success_rate"]), -miss)
+    worst = min([float(summary["success_rate"])] + [float(v["success_rate"]) for v in val.values()])
+    return (float(summary["success_rate"] >= success_bar), worst,
+            float(summary["success_rate"]), -miss)
 
 
 class DeterministicEvalCallback(BaseCallback):
@@ -33,6 +74,13 @@ class DeterministicEvalCallback(BaseCallback):
             monitored rather than enforced.
         save_path: folder for ``best/`` and the log (``None``: no files).
         stop_at_success: stop training once the success rate reaches this (``None``: never).
+        validation: names of validation conditions to fly at each check as well (for
+            instance ``hgg.scenarios.VALIDATION_SCENARIOS``); they enter the choice of the
+            best policy (:func:`selection_key`). Table 6 test rows are refused.
+        val_episodes: episodes per validation condition per check.
+        val_seed: seed of the first validation env (default
+            :data:`hgg.scenarios.VALIDATION_SEED`).
+        success_bar: check success rate a policy must reach before validation ranks it.
         verbose: 1 prints one line per evaluation.
     """
 
@@ -44,9 +92,30 @@ class DeterministicEvalCallback(BaseCallback):
         scenario: Any = None,
         save_path: str | None = None,
         stop_at_success: float | None = None,
+        validation: list[str] | None = None,
+        val_episodes: int = 300,
+        val_seed: int | None = None,
+        success_bar: float = 0.998,
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
+        from hgg.scenarios import TEST_SCENARIOS, VALIDATION_SEED, get_scenario
+
+        if isinstance(validation, str):
+            raise ValueError(f"validation must be a list of scenario names, got {validation!r}")
+        for name in validation or []:
+            get_scenario(name)  # unknown names fail here, listing the valid ones
+            if name in TEST_SCENARIOS:
+                raise ValueError(
+                    f"validation condition {name!r} is a Table 6 test row; checkpoint "
+                    "selection may not use test scenarios (use hgg.scenarios.VALIDATION_SCENARIOS)"
+                )
+        if int(n_episodes) < 1 or int(val_episodes) < 1 or int(eval_freq) < 1:
+            raise ValueError("eval_freq, n_episodes and val_episodes must be positive")
+        self.validation = list(validation or [])
+        self.val_episodes = int(val_episodes)
+        self.val_seed = VALIDATION_SEED if val_seed is None else int(val_seed)
+        self.success_bar = float(success_bar)
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
@@ -54,10 +123,12 @@ class DeterministicEvalCallback(BaseCallback):
         self.save_path = Path(save_path) if save_path else None
         self.stop_at_success = stop_at_success
         self.history: list[dict[str, Any]] = []
-        self.best_key: tuple[float, float] | None = None
+        self.best_key: tuple[float, ...] | None = None
+        self.bar_met_at: dict[str, Any] | None = None
         self._every = Every(self.eval_freq)
         self._stop = False
         self._t0 = time.perf_counter()
+        self._eval_wall = 0.0
 
     def _init_callback(self) -> None:
         if self.scenario is None:
@@ -77,9 +148,11 @@ class DeterministicEvalCallback(BaseCallback):
                         e = json.loads(line)
                     except ValueError:
                         continue
-                    key = (e["success_rate"], -e["miss_mean_m"])
+                    key = selection_key(e, self.success_bar)
                     if self.best_key is None or key > self.best_key:
                         self.best_key = key
+                    if self.bar_met_at is None and e.get("bar_met"):
+                        self.bar_met_at = {k: e[k] for k in ("timesteps", "train_wall_s")}
 
     def evaluate(self) -> dict[str, Any]:
         """Evaluate the current policy now; returns the summary (see ``summarise_episodes``)."""
@@ -90,9 +163,19 @@ class DeterministicEvalCallback(BaseCallback):
         t = time.perf_counter()
         infos = fly_episodes(ctrl, self.n_episodes, self.scenario, seed=self.seed)
         summary: dict[str, Any] = summarise_episodes(infos)
+        if self.validation:
+            summary["validation"] = {
+                name: summarise_episodes(
+                    fly_episodes(ctrl, self.val_episodes, name, seed=self.val_seed)
+                )
+                for name in self.validation
+            }
         summary["eval_wall_s"] = time.perf_counter() - t
         summary["timesteps"] = int(m.num_timesteps)
-        summary["train_wall_s"] = time.perf_counter() - self._t0
+        # Training time only: the checks' own time is not counted.
+        self._eval_wall += summary["eval_wall_s"]
+        summary["train_wall_s"] = time.perf_counter() - self._t0 - self._eval_wall
+        summary["bar_met"] = meets_bar(summary)
         return summary
 
     def _on_step(self) -> bool:
@@ -107,7 +190,12 @@ class DeterministicEvalCallback(BaseCallback):
         for k in ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m",
                   "alt_err_mean_m", "speed_err_mean_mps"):
             self.logger.record(f"eval/{k}", s[k])
-        key = (s["success_rate"], -s["miss_mean_m"])
+        for name, v in s.get("validation", {}).items():
+            for k in ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m"):
+                self.logger.record(f"val/{name}/{k}", v[k])
+        if s["bar_met"] and self.bar_met_at is None:
+            self.bar_met_at = {"timesteps": s["timesteps"], "train_wall_s": s["train_wall_s"]}
+        key = selection_key(s, self.success_bar)
         improved = self.best_key is None or key > self.best_key
         if improved:
             self.best_key = key
@@ -116,7 +204,9 @@ class DeterministicEvalCallback(BaseCallback):
             print(
                 f"eval @ {s['timesteps']:,} steps: success {s['success_rate']:.1%}, "
                 f"violations {s['violation_rate']:.1%}, miss mean {s['miss_mean_m']:.0f} m "
-                f"max {s['miss_max_m']:.0f} m{' (best)' if improved else ''}",
+                f"max {s['miss_max_m']:.0f} m"
+                + "".join(f"; {n} {v['success_rate']:.1%}" for n, v in s.get("validation", {}).items())
+                + (" (best)" if improved else ""),
                 flush=True,
             )
         if self.save_path:

@@ -10,7 +10,9 @@ stays :class:`~callbacks.evaluation.DeterministicEvalCallback`'s job.
 
 from __future__ import annotations
 
+import json
 import time
+from pathlib import Path
 from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
@@ -34,6 +36,8 @@ class ScenarioMonitorCallback(BaseCallback):
         eval_freq: env steps between looks (checked at the end of each rollout).
         n_episodes: episodes per scenario per look.
         seed: seed of the first env.
+        save_path: folder for ``monitor.jsonl``, one line per scenario per look (``None``:
+            TensorBoard only; ``hgg train`` fills in the run folder).
         verbose: 1 prints one line per scenario per look.
     """
 
@@ -43,6 +47,7 @@ class ScenarioMonitorCallback(BaseCallback):
         eval_freq: int = 500_000,
         n_episodes: int = 200,
         seed: int = 2_000_000,
+        save_path: str | None = None,
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
@@ -60,6 +65,7 @@ class ScenarioMonitorCallback(BaseCallback):
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
+        self.save_path = Path(save_path) if save_path else None
         self.history: list[dict[str, Any]] = []
         self._every = Every(self.eval_freq)
 
@@ -84,6 +90,10 @@ class ScenarioMonitorCallback(BaseCallback):
             s.update(scenario=name, timesteps=int(m.num_timesteps),
                      wall_s=time.perf_counter() - t)
             self.history.append(s)
+            if self.save_path:
+                self.save_path.mkdir(parents=True, exist_ok=True)
+                with open(self.save_path / "monitor.jsonl", "a") as f:
+                    f.write(json.dumps(s) + "\n")
             for k in _LOGGED:
                 self.logger.record(f"monitor/{name}/{k}", s[k])
             if self.verbose:

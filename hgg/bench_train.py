@@ -60,15 +60,18 @@ def run(
                     argv=sys.argv, extra_callbacks=[check, counter])
         wall = time.perf_counter() - t0
     hit = next((h for h in check.history if h["success_rate"] >= target), None)
-    eval_time = sum(h["eval_wall_s"] for h in check.history)
+    # train_wall_s counts training only; the checks flown up to the hit are added back.
+    eval_time = 0.0 if hit is None else sum(
+        h["eval_wall_s"] for h in check.history if h["timesteps"] <= hit["timesteps"]
+    )
     result = {
         "config": config,
         "seed": seed,
         "target_success": target,
         "reached": hit is not None,
         "timesteps": None if hit is None else hit["timesteps"],
-        "wall_s_including_checks": None if hit is None else round(hit["train_wall_s"], 1),
-        "wall_s_excluding_checks": None if hit is None else round(hit["train_wall_s"] - eval_time, 1),
+        "wall_s_including_checks": None if hit is None else round(hit["train_wall_s"] + eval_time, 1),
+        "wall_s_excluding_checks": None if hit is None else round(hit["train_wall_s"], 1),
         "training_episodes": counter.episodes,
         "checks": [{k: h[k] for k in ("timesteps", "success_rate", "miss_mean_m", "train_wall_s")}
                    for h in check.history],

@@ -24,6 +24,18 @@ Optim-E         Optim likewise
 PV=5-E          PV=5 likewise
 SN=1-E          SN=1 likewise
 =============== ==========================================================================
+
+Validation conditions (:data:`VALIDATION_SCENARIOS`) are hgg's own, for choosing checkpoints
+and recipes without looking at Table 6: each moves the "Optim" conditions along one axis that
+Table 7 tests, to a value no Table 6 row uses. They are flown on their own seeds
+(:data:`VALIDATION_SEED`, below the evaluation seeds of ``hgg eval``).
+
+=================== ======================================================================
+Val-Range7000       Optim with an initial range of 7000 km (Short tests 6500 km)
+Val-PV7             Optim with 7 % lift/drag/density variation (PV=5 and PV=10 test 5, 10)
+Val-Divert0.7-600   Optim, target shifted by U(-0.7, 0.7) deg at t = 600 s (tests: 1.0 deg
+                    at 480 s and 720 s)
+=================== ======================================================================
 """
 
 from __future__ import annotations
@@ -40,7 +52,15 @@ from hgg.params import (
     apply_overrides,
 )
 
-__all__ = ["SCENARIOS", "TEST_SCENARIOS", "LQR_SCENARIOS", "get_scenario", "UnknownScenarioError"]
+__all__ = [
+    "LQR_SCENARIOS",
+    "SCENARIOS",
+    "TEST_SCENARIOS",
+    "VALIDATION_SCENARIOS",
+    "VALIDATION_SEED",
+    "UnknownScenarioError",
+    "get_scenario",
+]
 
 
 class UnknownScenarioError(ParameterError, KeyError):
@@ -108,6 +128,13 @@ def _build() -> dict[str, Scenario]:
     out["Ideal-E"] = apply_overrides(ideal, {"name": "Ideal-E", "lag_s": 0.0})
     for base in ("ICV", "Optim", "PV=5", "SN=1"):
         out[f"{base}-E"] = _easy(out[base], f"{base}-E")
+    # Validation conditions last, so that the seed blocks of the scenarios above (indexed by
+    # position, hgg.evaluate.episode_seed) do not move.
+    out["Val-Range7000"] = apply_overrides(optim, {"name": "Val-Range7000", "range_m": 7000.0e3})
+    out["Val-PV7"] = Scenario(name="Val-PV7", randomisation=_pv(7))
+    out["Val-Divert0.7-600"] = apply_overrides(
+        optim, {"name": "Val-Divert0.7-600", "divert_deg": 0.7, "divert_time_s": 600.0}
+    )
     return out
 
 
@@ -130,6 +157,14 @@ TEST_SCENARIOS: tuple[str, ...] = (
 
 LQR_SCENARIOS: tuple[str, ...] = ("Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1-E")
 """The rows of the paper's Table 10 (plus SN=1-E, which the paper left out)."""
+
+VALIDATION_SCENARIOS: tuple[str, ...] = ("Val-Range7000", "Val-PV7", "Val-Divert0.7-600")
+"""hgg's own validation conditions (none is a Table 6 row), for checkpoint and recipe choice."""
+
+VALIDATION_SEED: int = 5_000_000
+"""First env seed of validation episodes during training: above the training seeds (below
+1,000,000), the checks' (1,000,000 and up) and the monitors' (2,000,000 and up), and below
+every test seed (``hgg eval``: 10^9 and up; the 2000-episode policy test: 10,000,000 and up)."""
 
 
 def get_scenario(

@@ -1,0 +1,191 @@
+"""``hgg study`` on a tiny budget; the selection rule; validation conditions stay off Table 6."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from callbacks.evaluation import DeterministicEvalCallback, meets_bar, selection_key
+from hgg.scenarios import SCENARIOS, TEST_SCENARIOS, VALIDATION_SCENARIOS, VALIDATION_SEED, get_scenario
+from hgg.study import STUDY_COLUMNS, parse_seeds, render_page, wilson
+
+ENV = "hgg/HypersonicGlide-v0"
+
+
+def _tiny_config(path: Path) -> Path:
+    block = {
+        "n_envs": 4, "n_timesteps": 1024, "policy": "hgg.policies.FusedLstmPolicy",
+        "normalize": {"norm_obs": True, "norm_reward": True},
+        "n_steps": 128, "batch_size": 256, "n_epochs": 1, "learning_rate": 1.0e-3,
+        "policy_kwargs": {"lstm_hidden_size": 8, "critic_hidden_size": 4,
+                          "net_arch": {"pi": [8], "vf": [4]}},
+        "env_kwargs": {"scenario": "Optim"},
+        "callback": [{"callbacks.evaluation.DeterministicEvalCallback": {
+            "eval_freq": 512, "n_episodes": 3, "validation": list(VALIDATION_SCENARIOS),
+            "val_episodes": 3, "verbose": 0}}],
+    }
+    path.write_text(yaml.safe_dump({ENV: block}, sort_keys=False))
+    return path
+
+
+# -- validation conditions ---------------------------------------------------------------------
+def test_validation_conditions_are_not_table6_rows_and_keep_the_seed_blocks() -> None:
+    assert not set(VALIDATION_SCENARIOS) & set(TEST_SCENARIOS)
+    names = list(SCENARIOS)
+    # appended after every named scenario, so the evaluation seed blocks of the others stay
+    assert names[-len(VALIDATION_SCENARIOS):] == list(VALIDATION_SCENARIOS)
+    assert names.index("SN=1-E") == 15
+    assert get_scenario("Val-Range7000").mission.range_m == 7000.0e3
+    assert get_scenario("Val-PV7").randomisation.lift_var == pytest.approx(0.07)
+    d = get_scenario("Val-Divert0.7-600").randomisation
+    assert (d.divert_deg, d.divert_time_s) == (0.7, 600.0)
+    # seeds: above training (< 1e6), checks (1e6+) and monitors (2e6+), below the 1e7 tests
+    assert 3_000_000 <= VALIDATION_SEED < 10_000_000
+
+
+def test_checkpoint_selection_refuses_test_rows() -> None:
+    with pytest.raises(ValueError, match="Table 6 test row"):
+        DeterministicEvalCallback(validation=["Short"])
+    with pytest.raises(ValueError, match="unknown scenario"):
+        DeterministicEvalCallback(validation=["Val-Nope"])
+    with pytest.raises(ValueError, match="list"):
+        DeterministicEvalCallback(validation="Val-PV7")  # type: ignore[arg-type]
+
+
+def _summary(success: float, miss: float, val: dict[str, float] | None = None) -> dict:
+    s = {"success_rate": success, "violation_rate": 0.0, "miss_mean_m": miss, "miss_max_m": 2 * miss}
+    if val is not None:
+        s["validation"] = {k: {"success_rate": v} for k, v in val.items()}
+    return s
+
+
+def test_selection_key_prefers_the_policy_that_holds_up_off_nominal() -> None:
+    # Without validation: success, then the smaller miss.
+    assert selection_key(_summary(1.0, 40)) > selection_key(_summary(1.0, 50))
+    assert selection_key(_summary(1.0, 90)) > selection_key(_summary(0.99, 30))
+    # With validation: a slightly less accurate policy that keeps its validation success wins...
+    a = _summary(1.0, 45, {"Val-Range7000": 0.99, "Val-PV7": 1.0})
+    b = _summary(1.0, 38, {"Val-Range7000": 0.90, "Val-PV7": 1.0})
+    assert selection_key(a) > selection_key(b)
+    # ...but only among policies that fly the training conditions at the bar.
+    c = _summary(0.99, 45, {"Val-Range7000": 1.0, "Val-PV7": 1.0})
+    assert selection_key(b) > selection_key(c)
+    # a NaN miss sorts last
+    assert selection_key(_summary(1.0, float("nan"))) < selection_key(_summary(1.0, 1e6))
+
+
+def test_optim_bar() -> None:
+    assert meets_bar(_summary(1.0, 40))
+    assert not meets_bar(_summary(1.0, 48))
+    assert not meets_bar(_summary(1.0, 70))  # max 140 m
+    assert not meets_bar({**_summary(1.0, 40), "violation_rate": 0.002})
+
+
+# -- helpers -----------------------------------------------------------------------------------
+def test_parse_seeds() -> None:
+    assert parse_seeds("0,1,2") == [0, 1, 2]
+    assert parse_seeds("3-5,1") == [1, 3, 4, 5]
+    for bad in ("", ",", "a", "5-3", "-1", "900"):
+        with pytest.raises(ValueError, match="--seeds"):
+            parse_seeds(bad)
+
+
+def test_wilson_interval() -> None:
+    lo, hi = wilson(4961, 5000)  # 99.22 %: about +-0.25 points (issue 9)
+    assert lo < 99.22 < hi and 0.2 < (hi - lo) / 2 < 0.3
+    lo, hi = wilson(2000, 2000)
+    assert hi == pytest.approx(100.0) and 99.7 < lo < 99.9
+
+
+# -- the command on a tiny budget --------------------------------------------------------------
+def test_study_trains_selects_tests_and_continues(tmp_path: Path, capsys) -> None:
+    from hgg.cli import main
+
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    out = tmp_path / "study"
+    args = ["study", "--config", str(cfg), "--seeds", "0,1", "--episodes", "3", "--out", str(out),
+            "--jobs", "2", "--no-progress"]
+    assert main(args) == 0
+    df = pd.read_csv(out / "study.csv")
+    assert list(df.columns) == list(STUDY_COLUMNS)
+    scen = list(TEST_SCENARIOS) + list(VALIDATION_SCENARIOS)
+    assert len(df) == 2 * len(scen)
+    assert set(df["seed"]) == {0, 1} and set(df["config"]) == {"tiny"}
+    assert (df["episodes"] == 3).all()
+    assert (df["run_steps"] == 1024).all() and df["train_steps"].isin([512, 1024]).all()
+    page = (out / "README.md").read_text()
+    assert "## tiny" in page and "worst seed" in page and "Targets" in page
+    # The chosen policy is the run's best/ check, chosen with validation results.
+    run = next((out / "runs" / "tiny" / "seed_0").glob("*/meta.json")).parent
+    chosen = json.loads((run / "best" / "policy.json").read_text())["evaluation"]
+    assert set(chosen["validation"]) == set(VALIDATION_SCENARIOS)
+
+    # A second call with the same arguments finds everything done and trains nothing.
+    capsys.readouterr()
+    mtime = (run / "meta.json").stat().st_mtime
+    assert main(args) == 0
+    assert (run / "meta.json").stat().st_mtime == mtime
+    assert "running" not in capsys.readouterr().out
+    # A lost study.csv is rebuilt from the jobs' result files, byte for byte.
+    before = (out / "study.csv").read_bytes()
+    (out / "study.csv").unlink()
+    assert main(args) == 0
+    assert (out / "study.csv").read_bytes() == before
+
+
+def test_study_continues_an_interrupted_run(tmp_path: Path) -> None:
+    """A job whose run stopped after a checkpoint is resumed, not restarted."""
+    from hgg.study import Job, job_dir, run_job
+    from hgg.train import train
+
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    runs = tmp_path / "runs"
+    job = Job(str(cfg), 0)
+    jdir = job_dir(runs, job)
+    # a first segment that ends at 512 of the 1024 steps, as a stopped study leaves it
+    first = train(cfg, seed=0, n_timesteps=512, runs_dir=jdir, progress=False, argv=["t"],
+                  checkpoint_freq=512)
+    meta = json.loads(Path(first["run_dir"], "meta.json").read_text())
+    meta["segments"][-1]["interrupted"] = True
+    Path(first["run_dir"], "meta.json").write_text(json.dumps(meta))
+    rows = run_job(job, str(runs), episodes=2, eval_seed=0)
+    meta = json.loads(Path(first["run_dir"], "meta.json").read_text())
+    assert len(meta["segments"]) == 2 and meta["segments"][-1]["end_timesteps"] == 1024
+    assert {r["run_steps"] for r in rows} == {1024}
+    assert len(list(jdir.glob("*/meta.json"))) == 1
+
+
+def test_study_refuses_bad_arguments_before_training(tmp_path: Path, capsys) -> None:
+    from hgg.cli import main
+
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    out = tmp_path / "s"
+    for extra, msg in ((["--seeds", "x"], "--seeds"), (["--episodes", "0"], "--episodes"),
+                       (["--jobs", "0"], "--jobs")):
+        assert main(["study", "--config", str(cfg), "--out", str(out), *extra]) == 2
+        assert msg in capsys.readouterr().err
+    assert main(["study", "--config", str(tmp_path / "none.yml"), "--out", str(out)]) == 2
+    assert not out.exists()
+
+
+def test_render_page_names_the_gap_and_the_seeds() -> None:
+    rows = []
+    for seed, short in ((0, 100.0), (1, 97.5)):
+        for scen, succ in (("Optim", 100.0), ("Short", short)):
+            rows.append({c: None for c in STUDY_COLUMNS} | {
+                "config": "r", "seed": seed, "scenario": scen, "episodes": 2000,
+                "success_pct": succ, "violation_pct": 0.0, "miss_mean_m": 40.0,
+                "miss_max_m": 100.0, "alt_err_mean_m": 30.0, "speed_err_mean_mps": 50.0,
+                "success_lo95": succ - 1, "success_hi95": min(100.0, succ + 1),
+                "train_steps": 1e6, "train_wall_s": 100.0, "bar_steps": 1e6,
+                "bar_wall_s": 90.0 if seed == 0 else float("nan"), "run_steps": 3e6,
+                "run_wall_s": 300.0})
+    page = render_page(pd.DataFrame(rows), ["r"])
+    assert "| Short success | >= 100 % | **not met** on 1 of 2 seeds (seed 1: 97.50 %) |" in page
+    assert "Optim mean abs(V err) | <= 44 m/s | **not met** on 2 of 2 seeds" in page
+    assert "seed 1: never reached" in page
+    assert "| Optim success | >= 99.9 % | met (worst seed 100.00 %) |" in page
