@@ -14,7 +14,7 @@ WORKERS ?= 2
 LOGDIR  ?=
 
 .PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr bench-eval \
-        reference figures tables bench-train clean
+        reference figures tables bench-train study clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -35,15 +35,22 @@ test-fast: $(STAMP)
 bench: $(STAMP)  ## env and learner throughput table (bench_out/)
 	$(PYTHON) -m hgg.bench --out bench_out
 
-lint: $(STAMP)
+lint: $(STAMP)  ## ruff, mypy and the import layers (pyproject.toml [tool.importlinter])
 	$(BIN)/ruff check hgg callbacks tests
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 
 demo: $(STAMP)  ## fly the shipped policy on a few Optim episodes
 	$(BIN)/hgg demo
 
 train: $(STAMP)  ## train RecurrentPPO on Optim (runs/)
 	$(BIN)/hgg train --config $(CONFIG) --seed $(SEED)
+
+STUDY_SEEDS ?= 0,1,2,3,4
+STUDY_EPISODES ?= 2000
+study: $(STAMP)  ## the main recipe on 5 seeds, each policy chosen by validation, every Table 7 row
+	$(BIN)/hgg study --config $(CONFIG) --seeds $(STUDY_SEEDS) --episodes $(STUDY_EPISODES) \
+		--out docs/study --runs-dir runs/study
 
 bench-train: $(STAMP)  ## time to 99 % success from scratch
 	$(PYTHON) -m hgg.bench_train --config $(CONFIG) --seed $(SEED)

@@ -38,11 +38,17 @@ def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[
     """The key that ranks checks (higher is better).
 
     Without validation results: success on the check, then the lower mean miss. With them
-    (``summary["validation"]``, name -> summary): first whether the training-scenario check
-    reaches ``success_bar``, then the worst success rate over the check and the validation
-    conditions, then the check's success, then the lower mean miss. A policy is so chosen for
-    holding up off the training conditions as long as it flies them well, which Optim checks
-    alone cannot see (models/README.md: generalisation fades while the Optim checks improve).
+    (``summary["validation"]``, name -> summary), in order:
+
+    1. whether the check clears the Optim bar (:data:`OPTIM_BAR`: the paper's accuracy on
+       the training conditions);
+    2. whether its success rate reaches ``success_bar``;
+    3. the worst success rate over the check and the validation conditions;
+    4. the check's success rate, then the lower mean miss.
+
+    So a policy must first fly the training mission as well as the paper's; among those that
+    do, the one that holds up best off the training conditions is kept. Optim checks alone
+    cannot see generalisation fade while they improve (models/README.md).
     """
     miss = float(summary["miss_mean_m"])
     if miss != miss:  # NaN sorts last
@@ -51,7 +57,7 @@ def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[
     if not val:
         return (float(summary["success_rate"]), -miss)
     worst = min([float(summary["success_rate"])] + [float(v["success_rate"]) for v in val.values()])
-    return (float(summary["success_rate"] >= success_bar), worst,
+    return (float(meets_bar(summary)), float(summary["success_rate"] >= success_bar), worst,
             float(summary["success_rate"]), -miss)
 
 
@@ -81,6 +87,8 @@ class DeterministicEvalCallback(BaseCallback):
         val_seed: seed of the first validation env (default
             :data:`hgg.scenarios.VALIDATION_SEED`).
         success_bar: check success rate a policy must reach before validation ranks it.
+        keep_checks: also export every check's policy to ``checks/step_<n>/`` (about 250 kB
+            each), so that a run's checks can be studied afterwards.
         verbose: 1 prints one line per evaluation.
     """
 
@@ -96,6 +104,7 @@ class DeterministicEvalCallback(BaseCallback):
         val_episodes: int = 300,
         val_seed: int | None = None,
         success_bar: float = 0.998,
+        keep_checks: bool = False,
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
@@ -116,6 +125,7 @@ class DeterministicEvalCallback(BaseCallback):
         self.val_episodes = int(val_episodes)
         self.val_seed = VALIDATION_SEED if val_seed is None else int(val_seed)
         self.success_bar = float(success_bar)
+        self.keep_checks = bool(keep_checks)
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
@@ -212,10 +222,13 @@ class DeterministicEvalCallback(BaseCallback):
         if self.save_path:
             with open(self.save_path / "evaluations.jsonl", "a") as f:
                 f.write(json.dumps(s) + "\n")
-            if improved:
-                from hgg.policy_io import export_policy
+            from hgg.policy_io import export_policy
 
-                vn = m.get_vec_normalize_env()
+            vn = m.get_vec_normalize_env()
+            if self.keep_checks:
+                export_policy(m, vn, self.save_path / "checks" / f"step_{s['timesteps']}",
+                              extra={"evaluation": s})
+            if improved:
                 export_policy(m, vn, self.save_path / "best", extra={"evaluation": s})
                 m.save(self.save_path / "best_model.zip")
                 if vn is not None:

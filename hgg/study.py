@@ -228,10 +228,32 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
     return rows
 
 
+def _watch_parent() -> None:
+    """Stop this worker (as a Ctrl-C: the run saves a checkpoint) once its parent has died."""
+    import signal
+    import threading
+
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, daemon=True, name="hgg-parent-watch").start()
+
+
+def _stop_file(runs_dir: str) -> Path:
+    return Path(runs_dir) / ".study-stop"
+
+
 def _job_entry(job: Job, runs_dir: str, episodes: int, eval_seed: int,
                n_timesteps: int | None, chunk_size: int | None) -> list[dict[str, Any]]:
-    """Worker-process entry: one torch thread, quiet numba warnings."""
+    """Worker-process entry: one torch thread; stops cleanly if the study process dies."""
+    if _stop_file(runs_dir).exists():  # the study is stopping: start nothing new
+        raise KeyboardInterrupt
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    _watch_parent()
     import torch
 
     torch.set_num_threads(1)
@@ -392,6 +414,8 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
               totals: dict[Job, int], progress: bool) -> None:
     display = _Display(todo, totals, args[0], progress)
     state: dict[Job, str] = {}
+    stop = _stop_file(args[0])
+    stop.unlink(missing_ok=True)
     pool = cf.ProcessPoolExecutor(n_workers, mp_context=mp.get_context("spawn"))
     try:
         futs = {pool.submit(_job_entry, j, *args): j for j in todo}
@@ -409,11 +433,23 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
                 state[job] = "done"
                 finished(job, f.result())
     except BaseException:
+        # Jobs already queued to a worker must not start (the flag), and the running ones
+        # stop as on Ctrl-C, each saving a checkpoint; then wait for them.
+        import signal
+
+        stop.parent.mkdir(parents=True, exist_ok=True)
+        stop.touch()
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            try:
+                os.kill(proc.pid, signal.SIGTERM)
+            except (ProcessLookupError, OSError):
+                pass
         pool.shutdown(wait=True, cancel_futures=True)
         raise
     finally:
         display.close()
     pool.shutdown(wait=True)
+    stop.unlink(missing_ok=True)
 
 
 def _run_ray(todo: list[Job], args: tuple, n_workers: int, address: str | None, finished: Any,
@@ -615,6 +651,15 @@ def run(args: argparse.Namespace) -> int:
     except (ConfigError, ValueError, FileNotFoundError) as exc:
         print(f"hgg study: error: {exc}", file=sys.stderr)
         return 2
+    import signal
+
+    def stop(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    # SIGTERM, and SIGINT where a background shell ignores it, stop the study as Ctrl-C does.
+    signal.signal(signal.SIGTERM, stop)
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, stop)
     try:
         study(args.config, seeds, args.episodes, out, args.runs_dir, args.jobs, args.backend,
               args.eval_seed, None if args.n_timesteps is None else int(args.n_timesteps),

@@ -71,9 +71,16 @@ def test_selection_key_prefers_the_policy_that_holds_up_off_nominal() -> None:
     a = _summary(1.0, 45, {"Val-Range7000": 0.99, "Val-PV7": 1.0})
     b = _summary(1.0, 38, {"Val-Range7000": 0.90, "Val-PV7": 1.0})
     assert selection_key(a) > selection_key(b)
-    # ...but only among policies that fly the training conditions at the bar.
+    # ...but only among policies that fly the training conditions at the bar: success...
     c = _summary(0.99, 45, {"Val-Range7000": 1.0, "Val-PV7": 1.0})
     assert selection_key(b) > selection_key(c)
+    # ...and the paper's accuracy (mean 47 m, max 135 m).
+    d = _summary(1.0, 60, {"Val-Range7000": 1.0, "Val-PV7": 1.0})
+    assert selection_key(b) > selection_key(d)
+    # When no check reaches the bar, success on the training conditions comes first.
+    e = _summary(1.0, 200, {"Val-Range7000": 0.95, "Val-PV7": 1.0})
+    f = _summary(0.99, 200, {"Val-Range7000": 1.0, "Val-PV7": 1.0})
+    assert selection_key(e) > selection_key(f)
     # a NaN miss sorts last
     assert selection_key(_summary(1.0, float("nan"))) < selection_key(_summary(1.0, 1e6))
 

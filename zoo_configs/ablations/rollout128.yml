@@ -39,6 +39,7 @@ hgg/HypersonicGlide-v0:
       seed: 1000000
       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600]
       val_episodes: 500
+      keep_checks: true
   - callbacks.monitor.ScenarioMonitorCallback:
       scenarios: [Short, PV=10, Divert=1.0-480]
       eval_freq: 250000
