@@ -139,6 +139,7 @@ class DeterministicEvalCallback(BaseCallback):
         self._stop = False
         self._t0 = time.perf_counter()
         self._eval_wall = 0.0
+        self._wall_offset = 0.0  # training time of a resumed run's earlier segments [s]
 
     def _init_callback(self) -> None:
         if self.scenario is None:
@@ -153,16 +154,36 @@ class DeterministicEvalCallback(BaseCallback):
             self.save_path.mkdir(parents=True, exist_ok=True)
             log = self.save_path / "evaluations.jsonl"
             if log.is_file():  # a resumed run: keep comparing against its best so far
+                eval_wall = 0.0
                 for line in log.read_text().splitlines():
                     try:
                         e = json.loads(line)
                     except ValueError:
                         continue
+                    eval_wall += float(e.get("eval_wall_s", 0.0))
                     key = selection_key(e, self.success_bar)
                     if self.best_key is None or key > self.best_key:
                         self.best_key = key
                     if self.bar_met_at is None and e.get("bar_met"):
                         self.bar_met_at = {k: e[k] for k in ("timesteps", "train_wall_s")}
+                self._wall_offset = self._earlier_training_wall(eval_wall)
+
+    def _earlier_training_wall(self, eval_wall: float) -> float:
+        """Training time of a resumed run's earlier segments [s], checks excluded.
+
+        ``hgg train`` records each segment's wall time in the run's ``meta.json``; the checks
+        flown in those segments (``eval_wall``) are taken off, so that ``train_wall_s`` keeps
+        counting training time across a resume instead of starting again from zero.
+        """
+        meta = self.save_path / "meta.json" if self.save_path else None
+        if meta is None or not meta.is_file():
+            return 0.0
+        try:
+            segs = json.loads(meta.read_text()).get("segments", [])
+        except ValueError:
+            return 0.0
+        done = sum(float(s["wall_s"]) for s in segs if s.get("wall_s") is not None)
+        return max(0.0, done - eval_wall)
 
     def evaluate(self) -> dict[str, Any]:
         """Evaluate the current policy now; returns the summary (see ``summarise_episodes``)."""
@@ -184,7 +205,8 @@ class DeterministicEvalCallback(BaseCallback):
         summary["timesteps"] = int(m.num_timesteps)
         # Training time only: the checks' own time is not counted.
         self._eval_wall += summary["eval_wall_s"]
-        summary["train_wall_s"] = time.perf_counter() - self._t0 - self._eval_wall
+        summary["train_wall_s"] = (self._wall_offset + time.perf_counter() - self._t0
+                                   - self._eval_wall)
         summary["bar_met"] = meets_bar(summary)
         return summary
 

@@ -2,8 +2,11 @@
 
 Measures, in one run on this machine: env-steps per second of ``hgg/HypersonicGlide-v0``
 through ``gymnasium.make`` (one episode at a time, as a user would step it) and of
-:class:`~hgg.envs.GlideVecEnv` at N = 1, 64 and 256 (serial kernel, and the threaded kernel),
-then training steps per second of stock sb3-contrib RecurrentPPO and hgg's fused learner
+:class:`~hgg.envs.GlideVecEnv` at N = 1, 64 and 256: the serial kernel, ``parallel=True``
+(threads only where a timed trial finds they pay, :class:`hgg.envs.vec.ThreadChoice`) and
+``parallel="always"`` (the threaded kernel at every step), the last three also with the other
+cores kept busy by spinning processes that the benchmark starts and stops, which is where
+unconditional threads fall far behind; then training steps per second of stock sb3-contrib RecurrentPPO and hgg's fused learner
 (:mod:`hgg.bench_learner`). Each figure is the best of several repeats, which filters out
 interference from other processes; the load average at the start is printed beside it.
 Writes ``bench.md`` and ``bench.json`` to ``--out``.
@@ -14,10 +17,14 @@ This is a measurement, not a test: it asserts nothing.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import platform
+import subprocess
+import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -54,8 +61,17 @@ def bench_gym(steps: int = 400, repeats: int = 5) -> float:
     return best
 
 
-def bench_vec(n: int, steps: int = 100, repeats: int = 5, parallel: bool = False) -> float:
-    """Best env-steps/s of :class:`GlideVecEnv` with ``n`` episodes (through ``step``)."""
+def bench_vec(
+    n: int, steps: int = 100, repeats: int = 5, parallel: bool | str = False,
+    info: dict[str, Any] | None = None,
+) -> float:
+    """Best env-steps/s of :class:`GlideVecEnv` with ``n`` episodes (through ``step``).
+
+    Args:
+        n, steps, repeats: batch size, steps per repeat, repeats.
+        parallel: as for :class:`GlideVecEnv`.
+        info: if given, receives ``kernel``: the kernel ``parallel=True`` chose last, and why.
+    """
     from hgg.envs import GlideVecEnv
 
     env = GlideVecEnv(n, "Optim", seed=0, parallel=parallel)
@@ -68,7 +84,28 @@ def bench_vec(n: int, steps: int = 100, repeats: int = 5, parallel: bool = False
         for k in range(steps):
             env.step(acts[k])
         best = max(best, n * steps / (time.perf_counter() - t))
+    if info is not None:
+        if parallel == "always":
+            info["kernel"] = "threads (always)"
+        elif not env.threads.enabled:
+            info["kernel"] = "serial"
+        elif env.threads.decisions:
+            _step, threads, why = env.threads.decisions[-1]
+            info["kernel"] = f"{'threads' if threads else 'serial'} ({why})"
     return best
+
+
+@contextlib.contextmanager
+def busy_cores(k: int) -> Iterator[None]:
+    """Keep ``k`` other cores busy with spinning Python processes for the block's duration."""
+    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(k)]
+    try:
+        time.sleep(0.5)  # let them get scheduled
+        yield
+    finally:
+        for pr in procs:
+            pr.kill()
+            pr.wait()
 
 
 def run_env_bench(quick: bool = False) -> list[dict[str, Any]]:
@@ -83,14 +120,19 @@ def run_env_bench(quick: bool = False) -> list[dict[str, Any]]:
         rows.append(
             {"env": "GlideVecEnv serial", "N": n, "steps_per_s": bench_vec(n, steps, reps)}
         )
-    for n in (64, 256):
-        rows.append(
-            {
-                "env": f"GlideVecEnv threaded ({os.cpu_count()} cores)",
-                "N": n,
-                "steps_per_s": bench_vec(n, 60, reps, parallel=True),
-            }
-        )
+    from hgg.envs.vec import usable_cores
+
+    cores = usable_cores()
+    for busy in (0, max(1, cores - 1)):
+        where = f"{busy} other core(s) kept busy" if busy else "as found"
+        with busy_cores(busy) if busy else contextlib.nullcontext():
+            for n in (64, 256):
+                for label, par in (("serial", False), ("parallel=True", True),
+                                   ("parallel='always'", "always")):
+                    info: dict[str, Any] = {"kernel": "serial"}
+                    rate = bench_vec(n, 60, reps, parallel=par, info=info)
+                    rows.append({"env": f"GlideVecEnv {label}, {where}", "N": n,
+                                 "steps_per_s": rate, "kernel": info["kernel"]})
     for r in rows:
         r["us_per_env_step"] = 1e6 / r["steps_per_s"]
         r["ratio_to_gym"] = r["steps_per_s"] / gym_rate
@@ -107,6 +149,21 @@ def _targets(rows: list[dict[str, Any]]) -> str:
         f"{'met' if ratio >= 40 else 'not met'}; the Gymnasium env steps the same compiled "
         "kernel, so its cost is mostly Python).\n"
     )
+
+
+def _threads_note(rows: list[dict[str, Any]]) -> str:
+    """``parallel=True`` against the serial kernel, in each condition measured."""
+    out = []
+    for r in rows:
+        if "parallel=True" not in r["env"]:
+            continue
+        ser = next(q for q in rows if q["N"] == r["N"]
+                   and q["env"] == r["env"].replace("parallel=True", "serial"))
+        ratio = ser["us_per_env_step"] and r["us_per_env_step"] / ser["us_per_env_step"]
+        out.append(f"{r['env'].split(', ', 1)[1]}, N = {r['N']}: {ratio:.2f}x the serial "
+                   f"time per env-step ({r['kernel']})")
+    return ("parallel=True against serial (target: never slower, within the ~10 % noise of "
+            "this shared VM):\n\n" + "".join(f"- {x}\n" for x in out))
 
 
 def _markdown(rows: list[dict[str, Any]], cols: list[str]) -> str:
@@ -138,8 +195,9 @@ def main(argv: list[str] | None = None) -> int:
     print(header, flush=True)
     env_rows = run_env_bench(args.quick)
     text = "# hgg benchmark\n\n" + header + "\n\n## Environments (Optim)\n\n"
-    text += _markdown(env_rows, ["env", "N", "steps_per_s", "us_per_env_step", "ratio_to_gym"])
-    text += "\n" + _targets(env_rows)
+    text += _markdown(env_rows, ["env", "N", "steps_per_s", "us_per_env_step", "ratio_to_gym",
+                                 "kernel"])
+    text += "\n" + _targets(env_rows) + "\n" + _threads_note(env_rows)
     print(text, flush=True)
     result: dict[str, Any] = {"machine": header, "env": env_rows}
     if not args.no_learner:

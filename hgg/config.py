@@ -28,13 +28,14 @@ An unknown key or a value of the wrong type raises :class:`ConfigError` naming t
 from __future__ import annotations
 
 import difflib
-import importlib
 import inspect
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from hgg.dotted import import_dotted
 
 __all__ = ["ConfigError", "TrainConfig", "import_dotted", "load_config", "parse_config"]
 
@@ -150,22 +151,6 @@ class TrainConfig:
     callbacks: list[tuple[str, type, dict[str, Any]]] = field(default_factory=list)
     block: dict[str, Any] = field(default_factory=dict)
     source: str | None = None
-
-
-def import_dotted(name: str) -> Any:
-    """The object a dotted path ``package.module.Name`` names.
-
-    Raises:
-        ImportError: when the module or the attribute does not exist.
-    """
-    module_name, _, attr = name.rpartition(".")
-    if not module_name:
-        raise ImportError(f"{name!r} is not a dotted path (package.module.Name)")
-    module = importlib.import_module(module_name)
-    try:
-        return getattr(module, attr)
-    except AttributeError as exc:
-        raise ImportError(f"module {module_name!r} has no attribute {attr!r}") from exc
 
 
 def _type_names(types: tuple[type, ...]) -> str:

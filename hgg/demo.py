@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from hgg.errors import ModelRefusedError
 
 __all__ = ["add_arguments", "run"]
 
@@ -17,16 +20,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``hgg demo``."""
+    from hgg import checks
+
+    checks.int_range("--episodes", args.episodes, 1, 100_000)
+    checks.scenario_name("--scenario", args.scenario)
+    checks.int_range("--seed", args.seed, 0, 2**63 - 1 - args.episodes)
+    if args.policy is not None and not Path(args.policy).exists():
+        raise ModelRefusedError(f"{args.policy}: no such policy file or folder")
+
     import torch as th
 
-    from hgg.policy_io import PolicyLoadError, fly_episodes, load_policy, summarise_episodes
+    from hgg.policy_io import fly_episodes, load_policy, summarise_episodes
 
     th.set_num_threads(1)
-    try:
-        ctrl = load_policy(args.policy)
-    except PolicyLoadError as exc:
-        print(f"hgg demo: {exc}")
-        return 2
+    ctrl = load_policy(args.policy)  # a refusal is reported by hgg.cli (exit 3)
     infos = fly_episodes(ctrl, args.episodes, args.scenario, seed=args.seed)
     print(f"{ctrl.name} on {args.scenario}, {len(infos)} episodes (seeds {args.seed}..)")
     print(f"{'ep':>3} {'miss m':>9} {'alt err m':>10} {'speed err m/s':>14} {'time s':>7}  result")

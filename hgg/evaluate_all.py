@@ -8,6 +8,10 @@
    :data:`hgg.scenarios.LQR_SCENARIOS` into ``OUT/lqr``.
 3. Tables 7, 8 (10, 11) into ``OUT/tables``, figures into ``OUT/figures``, and the results
    page when ``--page`` is given.
+
+Everything is checked first (arguments, output places, both models), and ``OUT`` is built
+as a unit beside its final place (:class:`hgg.io_utils.ResultsFolder`), so an interrupted
+run leaves the previous results whole.
 """
 
 from __future__ import annotations
@@ -17,7 +21,12 @@ import sys
 import time
 from pathlib import Path
 
-from hgg import evaluate as ev
+from hgg import checks
+from hgg.errors import UsageError
+from hgg.evaluation import cli as evcli
+from hgg.evaluation.controllers import check_controller_choice
+from hgg.evaluation.writers import evaluate_to_dir
+from hgg.io_utils import ResultsFolder, provenance
 from hgg.scenarios import LQR_SCENARIOS, TEST_SCENARIOS
 
 __all__ = ["add_arguments", "run"]
@@ -25,7 +34,7 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``hgg eval-all``."""
-    ev.add_common_arguments(p, 5000)
+    evcli.add_common_arguments(p, 5000)
     p.add_argument("--model", default=None, help="policy file (default: the shipped policy)")
     p.add_argument("--out", default="results", help="results folder")
     p.add_argument("--page", default=None, help="write the results page here (docs/results.md)")
@@ -33,34 +42,31 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--reference", default=None, help="LQR reference trajectory file")
     p.add_argument("--logdir", default=None,
                    help="learning curves for Figs. 4-5: a CSV or TensorBoard run (default: the "
-                        "model's own, see hgg.figures.learning_log_for)")
+                        "model's own, see hgg.figures.learning_log_for); 'none' skips them")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg eval-all``."""
+    evcli.check_common(args)
+    out = checks.output_folder("--out", args.out)
+    if args.page:
+        checks.output_file("--page", args.page)
+    if args.logdir is not None and args.logdir.lower() != "none" \
+            and not Path(args.logdir).exists():
+        raise UsageError(f"--logdir {args.logdir}: no such file or folder (a learning-curve "
+                         "CSV or a TensorBoard run; 'none' skips Figs. 4-5)")
     from hgg import evaluate_lqr, figures, tables
 
-    kw = {"workers": args.workers, "backend": args.backend, "progress": not args.no_progress,
-          "chunk_size": args.chunk_size, "ray_address": args.ray_address}
-    t0 = time.perf_counter()
-    spec = ev.ControllerSpec("policy", args.model)
-    try:
-        ctrl = spec.build()
-        ev.check_controller(ctrl)
-    except ev.load_errors() as exc:
-        print(f"hgg eval-all: refusing the model: {exc}", file=sys.stderr)
-        return 3
-    scen = list(TEST_SCENARIOS) + [s for s in LQR_SCENARIOS if s not in TEST_SCENARIOS]
-    ev.evaluate_to_dir(ctrl, spec, scen, args.episodes, args.seed, Path(args.out) / "policy",
-                       trajectory="Optim", label="policy", **kw)
-    if not args.no_lqr:
-        why = evaluate_lqr.lqr_available()
-        if why is None:
-            evaluate_lqr.run_lqr(args.out, args.episodes, args.seed, args.reference, **kw)
-        else:
-            print(f"hgg eval-all: LQR not available ({why}); Tables 10-11 skipped",
-                  file=sys.stderr)
-    got = tables.build_tables(args.out)
+    spec = check_controller_choice("policy", args.model)
+    lqr_spec = None
+    why = None if args.no_lqr else evaluate_lqr.lqr_available()
+    if not args.no_lqr and why is None:
+        lqr_spec = check_controller_choice("lqr", args.reference)
+    ctrl = evcli.build_checked(spec)
+    lqr_ctrl = evcli.build_checked(lqr_spec) if lqr_spec is not None else None
+    if why is not None:
+        print(f"hgg eval-all: LQR not available ({why}); Tables 10-11 skipped", file=sys.stderr)
+
     logdir = args.logdir
     if logdir is None:
         # Figs. 4-5 show how the evaluated policy itself was trained, not the newest run.
@@ -68,9 +74,26 @@ def run(args: argparse.Namespace) -> int:
 
         found = figures.learning_log_for(args.model or SHIPPED_MODEL_DIR)
         logdir = str(found) if found else None
-    figures.make_figures(args.out, logdir=logdir, learning_curves=logdir is not None)
+    elif logdir.lower() == "none":
+        logdir = None
+
+    kw = evcli.eval_kwargs(args)
+    t0 = time.perf_counter()
+    scen = list(TEST_SCENARIOS) + [s for s in LQR_SCENARIOS if s not in TEST_SCENARIOS]
+    with ResultsFolder(out) as folder:
+        evaluate_to_dir(ctrl, spec, scen, args.episodes, args.seed, folder.path / "policy",
+                        trajectory="Optim", label="policy", staged=False, **kw)
+        if lqr_ctrl is not None:
+            evaluate_to_dir(lqr_ctrl, lqr_spec, list(LQR_SCENARIOS), args.episodes, args.seed,
+                            folder.path / "lqr", trajectory="Optim-E", label="lqr",
+                            staged=False, **kw)
+        got = tables.build_tables(folder.path)
+        figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
+        folder.commit(provenance(label="eval-all", episodes_per_scenario=args.episodes,
+                                 seed=args.seed, logdir=logdir,
+                                 wall_time_s=round(time.perf_counter() - t0, 3)))
     if args.page:
-        tables.render_page(args.out, args.page)
+        tables.render_page(out, args.page, got=got)
     print(tables._md(got["table7"], tables.ACC_MD, ("Case", "Source")))
     print(f"hgg eval-all: done in {time.perf_counter() - t0:.0f} s; results in {args.out}"
           + (f", page {args.page}" if args.page else ""))

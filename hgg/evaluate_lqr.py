@@ -2,10 +2,11 @@
 
 The LQR (:func:`hgg.lqr.tracker.make_lqr_controller`) flies
 :data:`hgg.scenarios.LQR_SCENARIOS` through the same engine as the policy
-(:func:`hgg.evaluate.evaluate`), into ``OUT/lqr``. Tables 10 and 11 then show each of our
-rows beside the paper's and beside the meta-RL policy flown on the same cases, when the
+(:func:`hgg.evaluation.engine.evaluate`), into ``OUT/lqr``. Tables 10 and 11 then show each of
+our rows beside the paper's and beside the meta-RL policy flown on the same cases, when the
 policy's results on them exist (``OUT/policy`` from ``hgg eval-all``, or ``OUT/policy_e``,
-which ``--with-policy`` fills when ``OUT/policy`` lacks them).
+which ``--with-policy`` fills when ``OUT/policy`` lacks them). ``OUT/lqr`` and
+``OUT/policy_e`` are each written as a unit; the rest of ``OUT`` is left as it is.
 """
 
 from __future__ import annotations
@@ -17,7 +18,11 @@ from typing import Any
 
 import pandas as pd
 
-from hgg import evaluate as ev
+from hgg import checks
+from hgg.errors import UsageError
+from hgg.evaluation import cli as evcli
+from hgg.evaluation.controllers import ControllerSpec, check_controller_choice
+from hgg.evaluation.writers import evaluate_to_dir
 from hgg.scenarios import LQR_SCENARIOS
 
 __all__ = ["lqr_available", "run_lqr", "run_policy_on_easy", "add_arguments", "run"]
@@ -41,32 +46,42 @@ def run_lqr(out: str | Path, episodes: int, seed: int = 0, reference: str | None
         episodes: episodes per scenario.
         seed: user seed.
         reference: the LQR's reference trajectory (None: its default).
-        **kw: further :func:`hgg.evaluate.evaluate_to_dir` options (workers, backend...).
+        **kw: further :func:`hgg.evaluation.writers.evaluate_to_dir` options (workers,
+            backend...).
     """
-    spec = ev.ControllerSpec("lqr", reference)
-    ctrl = spec.build()
-    return ev.evaluate_to_dir(ctrl, spec, list(LQR_SCENARIOS), episodes, seed,
-                              Path(out) / "lqr", trajectory="Optim-E", label="lqr", **kw)
+    spec = ControllerSpec("lqr", reference)
+    ctrl = evcli.build_checked(spec)
+    return evaluate_to_dir(ctrl, spec, list(LQR_SCENARIOS), episodes, seed,
+                           Path(out) / "lqr", trajectory="Optim-E", label="lqr", **kw)
+
+
+def policy_has_easy_cases(out: str | Path) -> bool:
+    """Whether ``out/policy`` already holds the policy's episodes of every LQR scenario."""
+    have = Path(out) / "policy" / "episodes.csv"
+    if not have.exists():
+        return False
+    try:
+        names = set(pd.read_csv(have, usecols=["scenario"])["scenario"])
+    except (ValueError, OSError, pd.errors.ParserError):
+        return False
+    return set(LQR_SCENARIOS) <= names
 
 
 def run_policy_on_easy(out: str | Path, episodes: int, seed: int = 0,
                        model: str | None = None, **kw: Any) -> pd.DataFrame | None:
     """Fly the policy on the LQR scenarios into ``out/policy_e`` unless ``out/policy`` has
     them already; returns the new episodes, or None when nothing was needed."""
-    have = Path(out) / "policy" / "episodes.csv"
-    if have.exists():
-        names = set(pd.read_csv(have, usecols=["scenario"])["scenario"])
-        if set(LQR_SCENARIOS) <= names:
-            return None
-    spec = ev.ControllerSpec("policy", model)
-    ctrl = spec.build()
-    return ev.evaluate_to_dir(ctrl, spec, list(LQR_SCENARIOS), episodes, seed,
-                              Path(out) / "policy_e", trajectory=None, label="policy", **kw)
+    if policy_has_easy_cases(out):
+        return None
+    spec = ControllerSpec("policy", model)
+    ctrl = evcli.build_checked(spec)
+    return evaluate_to_dir(ctrl, spec, list(LQR_SCENARIOS), episodes, seed,
+                           Path(out) / "policy_e", trajectory=None, label="policy", **kw)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``hgg eval-lqr``."""
-    ev.add_common_arguments(p, 5000)
+    evcli.add_common_arguments(p, 5000)
     p.add_argument("--reference", default=None, help="LQR reference trajectory file")
     p.add_argument("--out", default="results", help="results folder")
     p.add_argument("--with-policy", action="store_true",
@@ -75,27 +90,35 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--page", default=None, help="also rewrite this results page")
 
 
-def _kw(args: argparse.Namespace) -> dict[str, Any]:
-    return {"workers": args.workers, "backend": args.backend, "progress": not args.no_progress,
-            "chunk_size": args.chunk_size, "ray_address": args.ray_address}
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg eval-lqr``."""
+    evcli.check_common(args)
+    out = checks.output_folder("--out", args.out)
+    if args.page:
+        checks.output_file("--page", args.page)
     why = lqr_available()
     if why is not None:
-        print(f"hgg eval-lqr: the LQR controller is not available ({why})", file=sys.stderr)
-        return 1
-    run_lqr(args.out, args.episodes, args.seed, args.reference, **_kw(args))
-    if args.with_policy:
+        raise UsageError(f"the LQR controller is not available ({why}); install casadi")
+    spec = check_controller_choice("lqr", args.reference)
+    want_policy = args.with_policy and not policy_has_easy_cases(out)
+    pol_spec = check_controller_choice("policy", args.model) if want_policy else None
+    lqr_ctrl = evcli.build_checked(spec)
+    pol_ctrl = None
+    if pol_spec is not None:
         try:
-            run_policy_on_easy(args.out, args.episodes, args.seed, args.model, **_kw(args))
-        except (ImportError, *ev.load_errors()) as exc:  # type: ignore[misc]
+            pol_ctrl = evcli.build_checked(pol_spec)
+        except Exception as exc:  # the LQR's own tables do not need it
             print(f"hgg eval-lqr: no policy to compare with ({exc})", file=sys.stderr)
+    kw = evcli.eval_kwargs(args)
+    evaluate_to_dir(lqr_ctrl, spec, list(LQR_SCENARIOS), args.episodes, args.seed,
+                    out / "lqr", trajectory="Optim-E", label="lqr", **kw)
+    if pol_ctrl is not None:
+        evaluate_to_dir(pol_ctrl, pol_spec, list(LQR_SCENARIOS), args.episodes, args.seed,
+                        out / "policy_e", trajectory=None, label="policy", **kw)
     from hgg import tables
 
-    got = tables.build_tables(args.out)
+    got = tables.build_tables(out)
     print(tables._md(got["table10"], tables.ACC_MD, ("Case", "Source")))
     if args.page:
-        print(f"wrote {tables.render_page(args.out, args.page)}")
+        print(f"wrote {tables.render_page(out, args.page, got=got)}")
     return 0

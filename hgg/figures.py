@@ -412,12 +412,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--results", default="results", help="results folder")
     p.add_argument("--out", default=None, help="figure folder (default RESULTS/figures)")
     p.add_argument("--logdir", default=None,
-                   help="TensorBoard run (or folder of runs) for Figs. 4-5 (default runs/)")
+                   help="TensorBoard run (or folder of runs) for Figs. 4-5 (default runs/); "
+                        "'none' skips them")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg figures``."""
-    written = make_figures(args.results, args.out, args.logdir)
+    from hgg import checks
+    from hgg.errors import UsageError
+
+    checks.input_folder("--results", args.results, "run `hgg eval-all` to make one")
+    if args.out is not None:
+        checks.output_folder("--out", args.out)
+    curves = not (args.logdir is not None and args.logdir.lower() == "none")
+    if curves and args.logdir is not None and not Path(args.logdir).exists():
+        raise UsageError(f"--logdir {args.logdir}: no such file or folder ('none' skips "
+                         "Figs. 4-5)")
+    written = make_figures(args.results, args.out, args.logdir if curves else None,
+                           learning_curves=curves)
     for p in written:
         if p.suffix == ".png":
             print(f"wrote {p} (+ .pdf)")

@@ -53,6 +53,7 @@ from hgg.core.geometry import (
 )
 from hgg.core.integrator import make_rk4_lanes
 from hgg.params import Scenario
+from hgg.vref_profile import load_profile
 
 # state columns
 S_R, S_THETA, S_PHI, S_V, S_GAMMA, S_PSI, S_ALPHA, S_SIGMA, S_DSIGMA, S_DALPHA = range(10)
@@ -200,8 +201,6 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim).
     c[C_BETA], c[C_BONUS], c[C_R_LIM], c[C_H_LIM] = -0.1, 20.0, 1000.0, 1000.0
     if m.vref_profile:
-        from hgg.tracking import load_profile
-
         prof = load_profile(m.vref_profile)
         c[C_PROFILE_N] = prof.shape[0]
         c = np.concatenate([c, prof.T.ravel()])

@@ -41,6 +41,8 @@ from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from hgg.dotted import import_dotted
+
 __all__ = [
     "FusedGruPolicy",
     "FusedLstmPolicy",
@@ -71,8 +73,6 @@ def resolve_policy_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
         ValueError: unknown activation name.
         ImportError: a dotted path that cannot be imported.
     """
-    from hgg.config import import_dotted
-
     out = dict(kwargs)
     act = out.get("activation_fn")
     if isinstance(act, str):

@@ -8,7 +8,12 @@ Two on-disk forms are read by :func:`load_policy`:
   and ``normalization.json`` (running mean and variance of the observations, clip and
   epsilon, as ``VecNormalize`` applies them);
 * an **SB3 checkpoint** ``.zip`` written by ``RecurrentPPO.save``, with its
-  ``VecNormalize`` statistics beside it (``<name>_vecnormalize.pkl`` or ``vecnormalize.pkl``).
+  ``VecNormalize`` statistics beside it (``<name>_vecnormalize.pkl`` or ``vecnormalize.pkl``);
+  for a model trained by ``python -m rl_zoo3.train`` (``<log>/<algo>/<env>_<n>/<env>.zip``),
+  rl_zoo3's ``<env>_<n>/<env>/vecnormalize.pkl``. A checkpoint whose saved settings (zoo
+  ``config.yml``, hgg run ``config.yml``) say it was trained with observation normalisation
+  is refused with :class:`PolicyLoadError` when its statistics are missing, never flown
+  unscaled.
 
 :func:`export_policy` writes the first form from a model and its ``VecNormalize``.
 """
@@ -25,6 +30,7 @@ import numpy as np
 import torch as th
 
 from hgg.envs.vec import GlideVecEnv
+from hgg.shipped import shipped_path
 
 __all__ = [
     "PolicyController",
@@ -37,8 +43,9 @@ __all__ = [
     "summarise_episodes",
 ]
 
-#: the shipped policy (exported folder form)
-SHIPPED_MODEL_DIR = Path(__file__).resolve().parent.parent / "models" / "ppo_lstm_optim"
+#: the shipped policy (exported folder form): ``models/ppo_lstm_optim`` in a source checkout,
+#: package data in an installed wheel (:mod:`hgg.shipped`)
+SHIPPED_MODEL_DIR = shipped_path("ppo_lstm_optim")
 
 OBS_DIM = 9
 ACT_DIM = 2
@@ -80,6 +87,8 @@ class PolicyController:
         self.clip_obs = float(clip_obs)
         self._state: tuple[th.Tensor, th.Tensor] | None = None
         self._n = 0
+        #: the VecNormalize file the statistics came from (checkpoint .zip loads), else None
+        self.stats_path: Path | None = None
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""
@@ -229,13 +238,94 @@ def _load_folder(path: Path) -> PolicyController:
     return PolicyController(policy, mean, var, clip, eps, name=f"meta-RL ({path.name})")
 
 
-def _vecnormalize_beside(zip_path: Path) -> Path | None:
+def _zoo_params_dir(zip_path: Path) -> Path | None:
+    """The rl_zoo3 ``<log>/<algo>/<env>_<n>/<env>/`` folder of a zoo model, else None.
+
+    rl_zoo3 saves the final model as ``<env>.zip``, ``best_model.zip`` and
+    ``rl_model_<n>_steps.zip`` in the experiment folder, and its settings (``args.yml``,
+    ``config.yml``) and ``VecNormalize`` statistics in the ``<env>/`` folder beside them.
+    """
+    own = zip_path.parent / zip_path.stem
+    if (own / "args.yml").is_file():
+        return own
+    found = sorted(a.parent for a in zip_path.parent.glob("*/args.yml")
+                   if (a.parent / "config.yml").is_file())
+    return found[0] if found else None
+
+
+def _zoo_yaml(path: Path) -> Any:
+    """Read a zoo ``config.yml``: plain YAML except that it dumps an ``OrderedDict``."""
+    import yaml
+
+    class _Loader(yaml.SafeLoader):
+        pass
+
+    def ordered(loader: yaml.SafeLoader, node: yaml.Node) -> dict[Any, Any]:
+        seq = loader.construct_sequence(node, deep=True)  # type: ignore[arg-type]
+        pairs = seq[0] if len(seq) == 1 and isinstance(seq[0], list) else seq
+        return {k: v for k, v in pairs}
+
+    _Loader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                            ordered)
+    return yaml.load(path.read_text(), Loader=_Loader)  # a SafeLoader subclass
+
+
+def _normalises(setting: Any) -> bool:
+    """Whether a ``normalize`` setting (zoo or hgg config) scaled the observations."""
+    if isinstance(setting, str):
+        text = setting.replace(" ", "").lower()
+        if text in ("", "false", "none", "0"):
+            return False
+        return "norm_obs=false" not in text and "'norm_obs':false" not in text
+    if isinstance(setting, dict):
+        return bool(setting.get("norm_obs", True))
+    return bool(setting)
+
+
+def _trained_with_normalisation(zip_path: Path, zoo: Path | None) -> tuple[bool, str]:
+    """Whether the settings saved beside a checkpoint say observations were normalised.
+
+    Returns ``(normalised, where)``: ``where`` names the settings file read ('' if none).
+    Unreadable zoo settings count as normalised: then statistics must be found, never
+    guessed away.
+    """
+    if zoo is not None:
+        cfg_file = zoo / "config.yml"
+        try:
+            cfg = _zoo_yaml(cfg_file)
+        except Exception:  # any YAML or I/O failure: cannot tell, so require the statistics
+            return True, str(cfg_file)
+        return _normalises(cfg.get("normalize", False) if isinstance(cfg, dict) else True), str(cfg_file)
+    # An hgg run: <run>/final_model.zip, <run>/best_model.zip, <run>/checkpoints/step_<n>.zip
+    for run in (zip_path.parent, zip_path.parent.parent):
+        meta_file = run / "meta.json"
+        if not meta_file.is_file():
+            continue
+        import yaml
+
+        try:
+            meta = json.loads(meta_file.read_text())
+            cfg_file = run / meta.get("config_file", "config.yml")
+            data = yaml.safe_load(cfg_file.read_text())
+            block = next(iter(data.values())) if isinstance(data, dict) and data else {}
+        except Exception:
+            return False, ""  # hgg saves statistics beside every checkpoint anyway
+        return _normalises(block.get("normalize") if isinstance(block, dict) else None), str(cfg_file)
+    return False, ""
+
+
+def _vecnormalize_beside(zip_path: Path, zoo: Path | None = None) -> Path | None:
     stem = zip_path.with_suffix("")
-    for cand in (
-        Path(f"{stem}_vecnormalize.pkl"),
-        zip_path.parent / "vecnormalize.pkl",
-        zip_path.parent.parent / "vecnormalize.pkl",
-    ):
+    cands = [Path(f"{stem}_vecnormalize.pkl")]
+    if zoo is not None:
+        cands.append(zoo / "vecnormalize.pkl")
+    # SB3's CheckpointCallback(save_vecnormalize=True): rl_model_vecnormalize_<n>_steps.pkl
+    name = zip_path.stem
+    if name.endswith("_steps") and "_" in name[: -len("_steps")]:
+        prefix, _, n = name[: -len("_steps")].rpartition("_")
+        cands.append(zip_path.parent / f"{prefix}_vecnormalize_{n}_steps.pkl")
+    cands += [zip_path.parent / "vecnormalize.pkl", zip_path.parent.parent / "vecnormalize.pkl"]
+    for cand in cands:
         if cand.is_file():
             return cand
     return None
@@ -244,6 +334,18 @@ def _vecnormalize_beside(zip_path: Path) -> Path | None:
 def _load_zip(path: Path) -> PolicyController:
     if not zipfile.is_zipfile(path):
         raise PolicyLoadError(f"{path}: corrupt checkpoint (not a zip archive)")
+    zoo = _zoo_params_dir(path)
+    stats = _vecnormalize_beside(path, zoo)
+    if stats is None:
+        normalised, where = _trained_with_normalisation(path, zoo)
+        if normalised:
+            expected = (zoo / "vecnormalize.pkl") if zoo is not None else Path(
+                f"{path.with_suffix('')}_vecnormalize.pkl")
+            raise PolicyLoadError(
+                f"{path}: trained with observation normalisation ({where}) but its statistics "
+                f"are missing (expected {expected}); without them the policy would fly on "
+                "unscaled observations"
+            )
     from sb3_contrib import RecurrentPPO
 
     try:
@@ -255,7 +357,6 @@ def _load_zip(path: Path) -> PolicyController:
     _check_sizes(obs_dim, act_dim, path)
     mean = var = None
     clip, eps = 10.0, 1e-8
-    stats = _vecnormalize_beside(path)
     if stats is not None:
         try:
             with open(stats, "rb") as f:
@@ -267,7 +368,9 @@ def _load_zip(path: Path) -> PolicyController:
             clip, eps = vn.clip_obs, vn.epsilon
             if np.shape(mean) != (obs_dim,):
                 raise PolicyLoadError(f"{stats}: statistics of the wrong size")
-    return PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})")
+    ctrl = PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})")
+    ctrl.stats_path = stats
+    return ctrl
 
 
 def controller_for_model(model: Any) -> PolicyController:

@@ -203,9 +203,9 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
     run_steps = int(meta["segments"][-1].get("end_timesteps", 0))
 
     scenarios = list(TEST_SCENARIOS) + list(VALIDATION_SCENARIOS)
-    kw = {} if chunk_size is None else {"chunk_size": chunk_size}
     df = ev.evaluate(ev.ControllerSpec("policy", str(best)), scenarios, episodes,
-                     seed=eval_seed, workers=1, progress=False, **kw)
+                     seed=eval_seed, workers=1, progress=False,
+                     chunk_size=ev.DEFAULT_CHUNK if chunk_size is None else chunk_size)
     stats = accuracy_stats(df)
     rows = []
     for scen, r in stats.iterrows():
@@ -268,10 +268,8 @@ def _progress_of(runs_dir: str, job: Job) -> int:
         return 0
     try:
         with open(run / "progress.csv") as f:
-            last = None
-            for last in csv.DictReader(f):
-                pass
-        return int(float(last["timesteps"])) if last else 0
+            rows = list(csv.DictReader(f))
+        return int(float(rows[-1]["timesteps"])) if rows else 0
     except (OSError, ValueError, KeyError, TypeError):
         return 0
 

@@ -34,8 +34,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from hgg import paper
-from hgg.io_utils import atomic_path, atomic_write_text
+from hgg import checks, paper
+from hgg.errors import UsageError
+from hgg.io_utils import PROVENANCE_NAME, atomic_path, atomic_write_text
 
 __all__ = [
     "accuracy_stats",
@@ -67,7 +68,7 @@ ACC_MD = {
     "alt_max": "\\|Alt err\\| max",
     "speed_mean": "\\|V err\\| μ (m/s)", "speed_sd": "\\|V err\\| σ",
     "speed_max": "\\|V err\\| max",
-    "success_pct": "Success %", "violation_pct": "Violation %", "episodes": "Episodes",
+    "success_pct": "Success %", "violation_pct": "Violation %", "episodes": "n",
 }
 ACC_TEX = {
     "miss_mean": ("Miss (m)", r"$\mu$"), "miss_sd": ("Miss (m)", r"$\sigma$"),
@@ -78,11 +79,11 @@ ACC_TEX = {
     "speed_sd": (r"$|V_{err}|$ (m/s)", r"$\sigma$"),
     "speed_max": (r"$|V_{err}|$ (m/s)", "Max"),
     "success_pct": ("Success", r"\%"), "violation_pct": ("Violation", r"\%"),
-    "episodes": ("Episodes", ""),
+    "episodes": ("$n$", ""),
 }
 CON_MD = {"mean": "μ", "sd": "σ", "max": "Max", "limit": "Limit",
           "peak_mean": "Peak μ", "peak_sd": "Peak σ", "peak_max": "Peak max",
-          "over_limit_pct": "Episodes over limit %"}
+          "over_limit_pct": "Episodes over limit %", "episodes": "n"}
 
 
 # -- statistics --------------------------------------------------------------------------------
@@ -343,9 +344,10 @@ def accuracy_markdown(df: pd.DataFrame) -> str:
     return _display(acc, ACC_MD, ["Case"]).to_markdown(index=False, disable_numparse=True)
 
 
-_ACC_KEEP = list(paper.ACCURACY_COLUMNS)
-_CON_KEEP = ["mean", "sd", "max", "limit"]
-_PEAK_KEEP = ["peak_mean", "peak_sd", "peak_max", "limit", "over_limit_pct"]
+# Every table shows its episode count n (the paper's rows have none to show).
+_ACC_KEEP = list(paper.ACCURACY_COLUMNS) + ["episodes"]
+_CON_KEEP = ["mean", "sd", "max", "limit", "episodes"]
+_PEAK_KEEP = ["peak_mean", "peak_sd", "peak_max", "limit", "over_limit_pct", "episodes"]
 
 
 def _paper_accuracy(label: str) -> pd.DataFrame:
@@ -410,14 +412,86 @@ def _write_constraints(con: pd.DataFrame, published: pd.DataFrame | None, stem: 
 
 
 # -- the whole results folder ------------------------------------------------------------------
+REQUIRED_COLUMNS: tuple[str, ...] = (
+    "scenario", "episode", "miss_m", "alt_err_m", "speed_err_mps", "success", "violation",
+    "viol_heating", "viol_dyn_pressure", "viol_load", "peak_heating_w_m2",
+    "peak_dyn_pressure_pa", "peak_load_mps2", "path_count", "heating_sum", "heating_sumsq",
+    "dyn_pressure_sum", "dyn_pressure_sumsq", "load_sum", "load_sumsq",
+)
+"""Columns of ``episodes.csv`` the tables are made from; none may be empty."""
+_FLAGS = ("success", "violation", "viol_heating", "viol_dyn_pressure", "viol_load")
+
+
+def read_episodes(path: str | os.PathLike[str]) -> pd.DataFrame:
+    """Read and check an ``episodes.csv`` before any table is made from it.
+
+    The columns of :data:`REQUIRED_COLUMNS` must be there and filled (a truncated file
+    leaves empty cells, which would otherwise count as successes), the flags must be
+    true/false, and when ``provenance.json`` lies beside the file, every scenario it lists
+    must have exactly its number of episodes (and no other scenario any).
+
+    Raises:
+        UsageError: naming the file and what is wrong with it.
+    """
+    f = Path(path)
+    try:
+        df = pd.read_csv(f)
+    except (OSError, ValueError, pd.errors.ParserError) as exc:
+        raise UsageError(f"{f}: cannot be read as CSV ({' '.join(str(exc).split())})") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+    if missing:
+        raise UsageError(f"{f}: missing columns {', '.join(missing)}; expected an episodes.csv "
+                         "written by hgg eval")
+    if df.empty:
+        raise UsageError(f"{f}: holds no episodes")
+    bad = df[list(REQUIRED_COLUMNS)].isna().any(axis=1)
+    if bad.any():
+        line = int(np.flatnonzero(bad.to_numpy())[0]) + 2  # 1-based, after the header
+        cols = [c for c in REQUIRED_COLUMNS if pd.isna(df.loc[bad.idxmax(), c])]
+        raise UsageError(f"{f}: {int(bad.sum())} rows with empty cells (first: line {line}, "
+                         f"{', '.join(cols[:4])}); the file is truncated or damaged, rerun "
+                         "the evaluation")
+    for c in _FLAGS:
+        vals = df[c]
+        if vals.dtype != bool:
+            txt = vals.astype(str).str.strip().str.lower()
+            if not txt.isin(("true", "false", "1", "0", "1.0", "0.0")).all():
+                raise UsageError(f"{f}: column {c} must hold True/False")
+            df[c] = txt.isin(("true", "1", "1.0"))
+    _check_counts(f, df)
+    return df
+
+
+def _check_counts(f: Path, df: pd.DataFrame) -> None:
+    prov_file = f.parent / PROVENANCE_NAME
+    if not prov_file.exists():
+        return
+    try:
+        prov = json.loads(prov_file.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"{prov_file}: not readable JSON ({exc})") from None
+    want = prov.get("episodes_per_scenario")
+    names = prov.get("scenarios")
+    if not isinstance(want, int) or not isinstance(names, list):
+        return
+    counts = df.groupby("scenario", sort=False).size()
+    wrong = [f"{s}: {int(counts.get(s, 0))}" for s in names if int(counts.get(s, 0)) != want]
+    extra = [s for s in counts.index if s not in names]
+    if wrong or extra:
+        raise UsageError(
+            f"{f}: episode counts do not match {prov_file.name} ({want} per scenario): "
+            + "; ".join(wrong + [f"{s}: not in the run" for s in extra])
+            + "; the file is truncated or from another run, rerun the evaluation")
+
+
 def _read(results: Path, label: str) -> pd.DataFrame | None:
     """``results/label/episodes.csv``; for the policy, plus ``policy_e`` rows (the policy on
     the LQR cases, from ``hgg eval-lqr --with-policy``) of scenarios ``policy`` lacks."""
     f = results / label / "episodes.csv"
-    df = pd.read_csv(f) if f.exists() else None
+    df = read_episodes(f) if f.exists() else None
     extra = results / "policy_e" / "episodes.csv"
     if label == "policy" and extra.exists():
-        e = pd.read_csv(extra)
+        e = read_episodes(extra)
         if df is not None:
             e = e[~e["scenario"].isin(set(df["scenario"]))]
         df = e if df is None else pd.concat([df, e], ignore_index=True)
@@ -544,7 +618,8 @@ FIGURE_CAPTIONS: tuple[tuple[str, str], ...] = (
 
 
 def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str],
-                figures_dir: str | os.PathLike[str] | None = None) -> Path:
+                figures_dir: str | os.PathLike[str] | None = None,
+                got: dict[str, Any] | None = None) -> Path:
     """Write the results page: our tables beside the paper's, shortfalls, figures.
 
     The figures' PNGs are copied into ``figures/`` beside the page (so a committed page
@@ -554,10 +629,12 @@ def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str
         results_dir: the results folder (``policy/``, ``lqr/``, ``figures/``).
         page: the Markdown file to write (e.g. ``docs/results.md``).
         figures_dir: where the figures are (default ``results_dir/figures``).
+        got: the tables :func:`build_tables` returned for this folder (None: build them).
     """
     results = Path(results_dir)
     page = Path(page)
-    got = build_tables(results)
+    if got is None:
+        got = build_tables(results)
     figs = Path(figures_dir) if figures_dir else results / "figures"
     L: list[str] = [
         "# Results",
@@ -629,11 +706,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg tables``."""
+    checks.input_folder("--results", args.results, "run `hgg eval-all` to make one")
+    if args.page:
+        checks.output_file("--page", args.page)
+    if args.figures:
+        checks.input_folder("--figures", args.figures)
     try:
         got = build_tables(args.results)
     except FileNotFoundError as exc:
-        print(f"hgg tables: {exc}")
-        return 1
+        raise UsageError(str(exc)) from None
     print(f"wrote tables under {Path(args.results) / 'tables'}: "
           + ", ".join(k for k in ("table7", "table8", "table10", "table11") if k in got))
     if args.page:

@@ -20,39 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hgg.params import ParameterError
+from hgg.vref_profile import PROFILE_KEYS as _KEYS
+from hgg.vref_profile import load_profile
 
 __all__ = ["load_profile", "record_profile", "save_profile"]
-
-_KEYS = ("range_m", "speed_mps", "fpa_rad", "heading_offset_rad")
-
-
-def load_profile(path: str | Path) -> np.ndarray:
-    """Read and check a profile; returns an (M, 4) array in the order of the file's keys.
-
-    Raises:
-        ParameterError: missing file or key, wrong shapes, non-finite values, or a range
-            column that is not strictly ascending.
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise ParameterError(f"reference profile {str(p)!r} does not exist")
-    try:
-        with np.load(p) as z:
-            cols = [np.asarray(z[k], dtype=np.float64) for k in _KEYS]
-    except KeyError as exc:
-        raise ParameterError(f"reference profile {str(p)!r} lacks {exc}; needs {_KEYS}") from exc
-    except (OSError, ValueError) as exc:
-        raise ParameterError(f"reference profile {str(p)!r} is not a readable .npz: {exc}") from exc
-    m = cols[0].shape
-    if len(m) != 1 or m[0] < 2 or any(c.shape != m for c in cols):
-        raise ParameterError(f"reference profile {str(p)!r}: columns must be 1-D, equal, >= 2 long")
-    prof = np.stack(cols, axis=1)
-    if not np.isfinite(prof).all():
-        raise ParameterError(f"reference profile {str(p)!r} holds non-finite values")
-    if not (np.diff(prof[:, 0]) > 0).all():
-        raise ParameterError(f"reference profile {str(p)!r}: range_m must be strictly ascending")
-    return prof
 
 
 def save_profile(path: str | Path, range_m: np.ndarray, speed_mps: np.ndarray,

@@ -3,15 +3,20 @@
 Each run gets its own folder ``runs/<env>_<config>_<seed>_<time>/`` holding:
 
 * ``config.yml`` (the settings block used, plus the source file's text), ``command.txt``,
-  ``meta.json`` (seed, env seeds, package versions, host, start time, resume history);
-* ``tb/`` TensorBoard logs, ``progress.csv`` one row per rollout;
+  ``meta.json`` (seed, env seeds, package versions, host, start time, git commit and dirty
+  flag, resume history; paths inside the repository are written relative to its root);
+* ``tb/`` TensorBoard logs, ``progress.csv`` one row per rollout; at the end of each segment
+  the run's recipe settings and its best check's metrics go to TensorBoard's HParams plugin
+  (``hparams/*`` tags), so the runs of a study compare side by side in ``make tensorboard``;
 * ``checkpoints/step_<n>.zip`` + ``_vecnormalize.pkl`` (model, optimizer state and
   normalisation statistics), ``best/`` and ``best_model.zip`` from the periodic evaluation,
   ``final/`` (exported policy) and ``final_model.zip`` at the end.
 
 ``hgg train --resume RUN`` reloads the newest checkpoint of RUN and continues with the same
 step counter, optimizer state, schedules (including the KL servo's factors) and normalisation
-statistics, logging into the same TensorBoard run. Ctrl-C saves a checkpoint first.
+statistics, logging into the same TensorBoard run. With ``--config C`` the learning rate and
+clip range of C replace the run's, and the servo's factors carry over onto them when C also
+uses the servo. Ctrl-C saves a checkpoint first.
 
 Seeds: the training envs of a run with seed S use env seeds S*1000 + i (i < n_envs), and a
 resumed segment k adds 100 x k, so every training episode comes from a seed below 1,000,000;
@@ -24,6 +29,7 @@ import argparse
 import datetime as _dt
 import inspect
 import json
+import os
 import platform
 import re
 import shlex
@@ -33,7 +39,16 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_arguments", "build_model", "make_run_dir", "plot_learning_curves", "run", "train"]
+__all__ = [
+    "add_arguments",
+    "best_check_metrics",
+    "build_model",
+    "make_run_dir",
+    "plot_learning_curves",
+    "recipe_hparams",
+    "run",
+    "train",
+]
 
 RUNS_DIR = Path("runs")
 
@@ -143,6 +158,146 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
+def _write_json(path: Path, obj: Any) -> None:
+    """Write JSON whole (temp file + rename): a study reading meta.json never sees half."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+def _git() -> dict[str, Any]:
+    """``git_commit`` and ``git_dirty`` of the source tree (None each outside a checkout)."""
+    from hgg.repo import git_state
+
+    state = git_state()
+    return {"git_commit": state["commit"], "git_dirty": state["dirty"]}
+
+
+def _uses_servo(cfg: Any) -> bool:
+    from callbacks.kl_servo import KLServoCallback
+
+    return any(isinstance(cls, type) and issubclass(cls, KLServoCallback)
+               for _name, cls, _kw in cfg.callbacks)
+
+
+def _apply_schedules(model: Any, schedules: dict[str, Any], keep_servo: bool) -> None:
+    """Set a loaded model's learning rate and clip range to a new config's values.
+
+    ``RecurrentPPO.load(..., learning_rate=x)`` would overwrite the saved servo schedules
+    with plain values, and the servo callback would then start again from factor 1. Here the
+    new value becomes the base of a :class:`~callbacks.kl_servo.ServoSchedule` that keeps the
+    saved factor, when ``keep_servo`` (the new config runs the servo too).
+    """
+    from stable_baselines3.common.utils import FloatSchedule
+
+    from callbacks.kl_servo import ServoSchedule, _find_servo
+
+    if "learning_rate" in schedules:
+        new = schedules["learning_rate"]
+        old = _find_servo(model.learning_rate, model.lr_schedule) if keep_servo else None
+        model.learning_rate = new if old is None else ServoSchedule(FloatSchedule(new), old.factor)
+        model._setup_lr_schedule()
+    if "clip_range" in schedules:
+        new = schedules["clip_range"]
+        old = _find_servo(model.clip_range) if keep_servo else None
+        model.clip_range = FloatSchedule(
+            new if old is None else ServoSchedule(FloatSchedule(new), old.factor)
+        )
+
+
+def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
+    """Nested settings as ``a/b/c`` keys with bool, int, float or str values."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flatten(f"{prefix}/{k}" if prefix else str(k), v, out)
+    elif isinstance(value, bool | int | float | str):
+        out[prefix] = value
+    elif isinstance(value, list) and all(isinstance(v, bool | int | float | str) for v in value):
+        out[prefix] = str(value)
+    elif value is None:
+        out[prefix] = "None"
+    elif isinstance(value, list):  # e.g. the callback list: names, then each one's settings
+        names = []
+        for item in value:
+            if isinstance(item, dict):
+                for name, kw in item.items():
+                    short = str(name).rsplit(".", 1)[-1]
+                    names.append(short)
+                    _flatten(f"{prefix}/{short}", kw, out)
+            else:
+                names.append(str(item).rsplit(".", 1)[-1])
+        out[prefix] = ",".join(names)
+    else:
+        out[prefix] = str(value)
+
+
+def recipe_hparams(cfg: Any, seed: int, n_timesteps: int, config_path: str) -> dict[str, Any]:
+    """A run's recipe as flat HParams: the config block's settings, seed and step budget.
+
+    Args:
+        cfg: the checked config (its raw ``block`` is flattened: ``n_envs``, ``n_steps``,
+            ``learning_rate``, ``ent_coef``, ``policy``, ``policy_kwargs/lstm_hidden_size``,
+            ``callback/KLServoCallback/kl_target``, ...).
+        seed: run seed.
+        n_timesteps: the step budget of the run.
+        config_path: the config file (its stem names the recipe).
+    """
+    out: dict[str, Any] = {"config": Path(config_path).stem, "seed": int(seed)}
+    _flatten("", dict(cfg.block), out)
+    out["n_timesteps"] = int(n_timesteps)
+    return out
+
+
+def best_check_metrics(run_dir: Path) -> dict[str, float]:
+    """Metrics of a run's best deterministic check (from ``evaluations.jsonl``), as
+    ``hparams/*`` tags; empty when the run has no check.
+
+    The best check is the last one marked ``best`` (selection by
+    :class:`callbacks.evaluation.DeterministicEvalCallback`'s rule, over all segments).
+    """
+    log = run_dir / "evaluations.jsonl"
+    if not log.is_file():
+        return {}
+    best = None
+    for line in log.read_text().splitlines():
+        try:
+            e = json.loads(line)
+        except ValueError:
+            continue  # a line cut by a kill
+        if e.get("best"):
+            best = e
+    if best is None:
+        return {}
+    out = {}
+    for k in ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m",
+              "speed_err_mean_mps", "timesteps", "train_wall_s"):
+        if isinstance(best.get(k), int | float):
+            out[f"hparams/best_{k}"] = float(best[k])
+    for name, v in (best.get("validation") or {}).items():
+        if isinstance(v, dict) and isinstance(v.get("success_rate"), int | float):
+            out[f"hparams/best_val/{name}/success_rate"] = float(v["success_rate"])
+    return out
+
+
+def _log_hparams(model: Any, hparams: dict[str, Any], run_dir: Path, wall_s: float) -> None:
+    """Write the recipe and the best check's metrics to the run's TensorBoard HParams tab.
+
+    SB3's TensorBoard writer turns an ``HParam`` into the plugin's summaries; the metric
+    values themselves are ordinary scalars under the same tags.
+    """
+    from stable_baselines3.common.logger import HParam
+
+    metrics = best_check_metrics(run_dir)
+    metrics["hparams/end_timesteps"] = float(model.num_timesteps)
+    metrics["hparams/segment_wall_s"] = float(wall_s)
+    only_tb = ("stdout", "log", "json", "csv")
+    logger = model.logger
+    for tag, value in metrics.items():
+        logger.record(tag, value, exclude=only_tb)
+    logger.record("hparams", HParam(hparams, metrics), exclude=only_tb)
+    logger.dump(model.num_timesteps)
+
+
 def _latest_checkpoint(run_dir: Path) -> Path:
     zips = sorted((run_dir / "checkpoints").glob("*.zip"), key=lambda p: p.stat().st_mtime)
     if not zips:
@@ -211,6 +366,7 @@ def train(
             raise FileNotFoundError(f"{ckpt}: no such checkpoint")
         segment = len(meta.get("segments", []))
         load_kwargs: dict[str, Any] = {}
+        schedules: dict[str, Any] = {}
         if config is not None:
             # Continue with changed settings (e.g. a fine-tuning phase): the network, envs
             # and rollout size must stay; algorithm settings and callbacks come from the
@@ -222,6 +378,9 @@ def train(
             if new.algo_kwargs.get("n_steps") != cfg.algo_kwargs.get("n_steps"):
                 raise ValueError(f"{config}: key n_steps differs from the run's; cannot resume")
             load_kwargs = {k: v for k, v in new.algo_kwargs.items() if k not in ("n_steps", "device")}
+            # Set after loading, so the servo's saved factors are kept (_apply_schedules).
+            schedules = {k: load_kwargs.pop(k) for k in ("learning_rate", "clip_range")
+                         if k in load_kwargs}
             name = f"config_segment{segment}.yml"
             _write_config(run_dir / name, new, config)
             meta["config_file"] = name
@@ -230,7 +389,10 @@ def train(
         env_seed = seed * 1000 + 100 * segment
         env = _make_env(cfg, env_seed, vn_path if vn_path.is_file() else None)
         model = RecurrentPPO.load(ckpt, env=env, device="cpu", **load_kwargs)
+        if schedules:
+            _apply_schedules(model, schedules, keep_servo=_uses_servo(cfg))
         model.set_random_seed(seed + segment)
+        config_path = str(config if config is not None else meta.get("config_source", run_cfg))
         total = int(n_timesteps) if n_timesteps is not None else int(meta["n_timesteps"])
     else:
         if config is None:
@@ -242,9 +404,12 @@ def train(
         run_dir = make_run_dir(runs_dir, cfg.env_id, str(config), seed)
         _write_config(run_dir / "config.yml", cfg, config)
         segment, env_seed = 0, seed * 1000
+        from hgg.repo import repo_relative
+
+        config_path = str(config)
         meta = {
             "env_id": cfg.env_id,
-            "config_source": str(config),
+            "config_source": repo_relative(config),
             "seed": seed,
             "n_timesteps": total,
             "created": _dt.datetime.now().isoformat(timespec="seconds"),
@@ -252,6 +417,7 @@ def train(
             "machine": f"{platform.machine()} {platform.processor()}".strip(),
             "versions": _versions(),
             "torch_threads": threads,
+            **_git(),
             "segments": [],
         }
         env = _make_env(cfg, env_seed)
@@ -266,11 +432,13 @@ def train(
             "config": meta.get("config_file", "config.yml"),
             "start_timesteps": int(model.num_timesteps),
             "from_checkpoint": None if resume is None else str(ckpt),
+            # a resumed segment may run other code than the first: each records its own
+            **_git(),
         }
     )
     with open(run_dir / "command.txt", "a") as f:
         f.write(shlex.join(argv) + "\n")
-    (run_dir / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    _write_json(run_dir / "meta.json", meta)
 
     rollout = cfg.n_envs * int(cfg.algo_kwargs.get("n_steps", 128))
     freq = checkpoint_freq or max(total // 20, 10 * rollout)
@@ -306,6 +474,10 @@ def train(
         if vn is not None:
             vn.save(str(run_dir / "final_model_vecnormalize.pkl"))
         export_policy(model, vn, run_dir / "final")
+    try:
+        _log_hparams(model, recipe_hparams(cfg, seed, total, config_path), run_dir, wall)
+    except Exception as exc:  # a TensorBoard problem must not cost the run its meta.json
+        print(f"hgg train: HParams not written: {exc}", file=sys.stderr)
     seg = meta["segments"][-1]
     seg.update(
         ended=_dt.datetime.now().isoformat(timespec="seconds"),
@@ -314,7 +486,7 @@ def train(
         interrupted=interrupted,
         last_checkpoint=str(last),
     )
-    (run_dir / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+    _write_json(run_dir / "meta.json", meta)
     env.close()
     return {
         "run_dir": str(run_dir),

@@ -12,9 +12,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from hgg import kernel as kn
 from hgg.scenarios import get_scenario
+
+# Property tests draw the same examples on every run (same seed, same result), so CI cannot
+# pass on one run and fail on the next.
+settings.register_profile("hgg", derandomize=True)
+settings.load_profile("hgg")
 
 R_EARTH = 6378.0e3
 MU = 3.986004418e14

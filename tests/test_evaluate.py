@@ -170,14 +170,16 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
         c.name = f"{kind}-standin"
         return c
 
-    monkeypatch.setattr(ev, "build_controller", fake_build)
+    import hgg.evaluation.controllers as ctl
+
+    monkeypatch.setattr(ctl, "build_controller", fake_build)
     import hgg.figures
 
     drawn = []  # drawing is tested in test_figures; here only that eval-all asks for it
     monkeypatch.setattr(hgg.figures, "make_figures", lambda res, **kw: drawn.append(res) or [])
     out, page = tmp_path / "results", tmp_path / "docs" / "results.md"
     rc = cli_main(["eval-all", "--episodes", "2", "--out", str(out), "--page", str(page),
-                   "--no-progress", "--logdir", str(tmp_path / "no-runs")])
+                   "--no-progress", "--logdir", "none"])
     assert rc == 0 and built == ["policy", "lqr"]
     pol = pd.read_csv(out / "policy" / "episodes.csv")
     assert list(dict.fromkeys(pol.scenario))[:10] == list(ev.TEST_SCENARIOS)
@@ -186,14 +188,19 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     assert set(lqr.scenario) == {"Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1-E"}
     for f in ("table7.md", "table8.tex", "table10.csv", "table11.md"):
         assert (out / "tables" / f).exists(), f
-    assert drawn == [str(out)]
+    # figures are drawn into the staging folder, which then becomes OUT
+    assert len(drawn) == 1 and Path(drawn[0]).parent == out.parent
+    assert not Path(drawn[0]).exists()
     for label in ("policy", "lqr"):
         assert (out / label / "trajectory.csv").exists()
+    prov = json.loads((out / "provenance.json").read_text())
+    assert "policy/episodes.csv" in prov["files"] and "tables/table7.md" in prov["files"]
     text = page.read_text()
     assert "## Table 7" in text and "## Table 10" in text and "hgg meta-RL" in text
     # eval-lqr alone, reusing the policy's -E rows for the comparison
     rc = cli_main(["eval-lqr", "--episodes", "2", "--out", str(out), "--no-progress"])
     assert rc == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["docs", "results"]  # no temp left
 
 
 def test_shipped_policy_if_present():

@@ -78,12 +78,12 @@ def test_make_figures_from_results_folder(tmp_path):
     (res / "policy").mkdir(parents=True)
     synthetic_episodes().to_csv(res / "policy" / "episodes.csv", index=False)
     synthetic_trajectory().to_csv(res / "policy" / "trajectory.csv", index=False)
-    rc = cli_main(["figures", "--results", str(res), "--logdir", str(tmp_path / "none")])
+    rc = cli_main(["figures", "--results", str(res), "--logdir", "none"])
     assert rc == 0
     names = {p.name for p in (res / "figures").iterdir()}
     assert {"fig6_accuracy.png", "fig7_trajectory.pdf", "fig8_constraints.png"} <= names
     assert cli_main(["figures", "--results", str(tmp_path / "nothing"),
-                     "--logdir", str(tmp_path / "none")]) == 1
+                     "--logdir", "none"]) == 2  # refused in one line (test_cli_errors.py)
 
 
 def test_learning_curves_round_trip_through_csv_and_are_found_beside_a_model(tmp_path):

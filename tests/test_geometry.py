@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from gymnasium.utils import seeding
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from hgg.core import geometry as geo
@@ -108,11 +108,17 @@ def test_haversine_known_distances():
     lon1=st.floats(-math.pi, math.pi), lat1=st.floats(-85 * D2R, 85 * D2R),
     lon2=st.floats(-math.pi, math.pi), lat2=st.floats(-85 * D2R, 85 * D2R),
 )
+@example(lon1=0.0, lat1=0.0, lon2=3.1415926535897927, lat2=1e-08)  # nearly antipodal
 def test_haversine_symmetric_and_matches_vector_formula(lon1, lat1, lon2, lat2, gc_distance):
     d12 = geo.haversine(lon1, lat1, lon2, lat2, RE)
     d21 = geo.haversine(lon2, lat2, lon1, lat1, RE)
     assert d12 == pytest.approx(d21, rel=1e-12, abs=1e-6)
-    assert d12 == pytest.approx(gc_distance(lon1, lat1, lon2, lat2), rel=1e-9, abs=1e-3)
+    # Near antipodal points the Haversine's a = sin^2(...) + ... rounds to 1 and the formula
+    # loses half its digits: the error grows to about R sqrt(2 eps) = 0.13 m there (and such
+    # points are 20,000 km apart, far beyond any mission). Elsewhere it is exact to 1 mm.
+    antipodal = gc_distance(lon1, lat1, lon2, lat2) > 0.999 * math.pi * RE
+    assert d12 == pytest.approx(gc_distance(lon1, lat1, lon2, lat2), rel=1e-9,
+                                abs=0.2 if antipodal else 1e-3)
     assert 0.0 <= d12 <= math.pi * RE * (1 + 1e-12)
 
 

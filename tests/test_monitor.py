@@ -21,13 +21,18 @@ def test_monitor_logs_each_scenario_at_each_look(tmp_path):
                          policy_kwargs=table5_policy_kwargs())
     model.set_logger(configure(str(tmp_path), ["csv"]))
     cb = ScenarioMonitorCallback(["Short", "Divert=1.0-720"], eval_freq=64, n_episodes=2,
-                                 verbose=0)
+                                 save_path=str(tmp_path), verbose=0)
     model.learn(128, callback=cb)
     assert [h["scenario"] for h in cb.history] == ["Short", "Divert=1.0-720"] * 2
     assert [h["timesteps"] for h in cb.history] == [64, 64, 128, 128]
     assert all(h["episodes"] == 2 for h in cb.history)
     header = (tmp_path / "progress.csv").read_text().splitlines()[0]
     assert "monitor/Short/success_rate" in header and "monitor/Divert=1.0-720/miss_mean_m" in header
+    import json
+
+    logged = [json.loads(x) for x in (tmp_path / "monitor.jsonl").read_text().splitlines()]
+    assert [(e["scenario"], e["timesteps"]) for e in logged] == \
+        [(h["scenario"], h["timesteps"]) for h in cb.history]
 
 
 def test_bad_arguments_are_refused():

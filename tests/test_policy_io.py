@@ -138,3 +138,56 @@ def test_shipped_policy_loads_and_flies() -> None:
 
     if hasattr(hgg, "load_policy"):
         assert type(hgg.load_policy()) is type(ctrl)
+
+
+def _zoo_layout(trained, tmp_path, normalize) -> tuple:
+    """A fake rl_zoo3 experiment folder: <log>/ppo_lstm/<env>_1/<env>.zip, settings in <env>/."""
+    import yaml
+
+    _model, _env, tmp = trained
+    env_name = "hgg-HypersonicGlide-v0"
+    exp = tmp_path / "logs" / "ppo_lstm" / f"{env_name}_1"
+    params = exp / env_name
+    params.mkdir(parents=True)
+    shutil.copy(tmp / "model.zip", exp / f"{env_name}.zip")
+    # rl_zoo3 dumps its settings as an OrderedDict (a python tag, not plain YAML)
+    from collections import OrderedDict
+
+    (params / "config.yml").write_text(yaml.dump(OrderedDict([("n_envs", 8), ("normalize", normalize)])))
+    (params / "args.yml").write_text(yaml.safe_dump({"env": "hgg/HypersonicGlide-v0"}))
+    return exp, params
+
+
+def test_zoo_model_loads_its_vecnormalize(trained, tmp_path) -> None:
+    _model, env, tmp = trained
+    exp, params = _zoo_layout(trained, tmp_path, "{'norm_obs': True, 'norm_reward': True}")
+    shutil.copy(tmp / "model_vecnormalize.pkl", params / "vecnormalize.pkl")
+    for name in ("hgg-HypersonicGlide-v0.zip", "best_model.zip"):
+        if not (exp / name).exists():
+            shutil.copy(exp / "hgg-HypersonicGlide-v0.zip", exp / name)
+        ctrl = load_policy(exp / name)
+        assert ctrl.stats_path == params / "vecnormalize.pkl"
+        np.testing.assert_allclose(ctrl.obs_mean, env.obs_rms.mean)
+    # without the statistics, one clear refusal instead of flying unscaled observations
+    (params / "vecnormalize.pkl").unlink()
+    with pytest.raises(PolicyLoadError, match=r"normalisation.*vecnormalize\.pkl"):
+        load_policy(exp / "hgg-HypersonicGlide-v0.zip")
+
+
+def test_zoo_model_without_normalisation_loads_unscaled(trained, tmp_path) -> None:
+    exp, _params = _zoo_layout(trained, tmp_path, False)
+    ctrl = load_policy(exp / "hgg-HypersonicGlide-v0.zip")
+    assert ctrl.obs_mean is None and ctrl.stats_path is None
+
+
+def test_hgg_checkpoint_without_its_statistics_is_refused(trained, tmp_path) -> None:
+    import yaml
+
+    _model, _env, tmp = trained
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    (run / "meta.json").write_text(json.dumps({"seed": 0}))
+    (run / "config.yml").write_text(yaml.safe_dump({"hgg/HypersonicGlide-v0": {"normalize": True}}))
+    shutil.copy(tmp / "model.zip", run / "checkpoints" / "step_0000000256.zip")
+    with pytest.raises(PolicyLoadError, match="statistics are missing"):
+        load_policy(run / "checkpoints" / "step_0000000256.zip")

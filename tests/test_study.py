@@ -10,7 +10,13 @@ import pytest
 import yaml
 
 from callbacks.evaluation import DeterministicEvalCallback, meets_bar, selection_key
-from hgg.scenarios import SCENARIOS, TEST_SCENARIOS, VALIDATION_SCENARIOS, VALIDATION_SEED, get_scenario
+from hgg.scenarios import (
+    SCENARIOS,
+    TEST_SCENARIOS,
+    VALIDATION_SCENARIOS,
+    VALIDATION_SEED,
+    get_scenario,
+)
 from hgg.study import STUDY_COLUMNS, parse_seeds, render_page, wilson
 
 ENV = "hgg/HypersonicGlide-v0"
@@ -164,6 +170,10 @@ def test_study_continues_an_interrupted_run(tmp_path: Path) -> None:
     assert len(meta["segments"]) == 2 and meta["segments"][-1]["end_timesteps"] == 1024
     assert {r["run_steps"] for r in rows} == {1024}
     assert len(list(jdir.glob("*/meta.json"))) == 1
+    # training time goes on counting across the resume (checks excluded)
+    checks = [json.loads(x) for x in Path(first["run_dir"], "evaluations.jsonl").read_text().splitlines()]
+    assert [c["timesteps"] for c in checks] == [512, 1024]
+    assert checks[1]["train_wall_s"] > checks[0]["train_wall_s"] > 0
 
 
 def test_study_refuses_bad_arguments_before_training(tmp_path: Path, capsys) -> None:

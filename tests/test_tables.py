@@ -179,4 +179,4 @@ def test_page_and_cli(tmp_path):
     assert "![Fig. 6" in text and (page.parent / "figures" / "fig6_accuracy.png").exists()
     assert "No LQR results" in text
     assert "Optim-E" in text  # the policy's extra rows are listed
-    assert cli_main(["tables", "--results", str(tmp_path / "empty")]) == 1
+    assert cli_main(["tables", "--results", str(tmp_path / "empty")]) == 2

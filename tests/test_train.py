@@ -18,14 +18,14 @@ ROOT = Path(__file__).resolve().parent.parent
 ENV = "hgg/HypersonicGlide-v0"
 
 
-def _small_config(tmp_path: Path, **changes) -> Path:
+def _small_config(tmp_path: Path, kl_target: float = 0.001, **changes) -> Path:
     """The main config shrunk to 8 envs x 64 steps (512 steps per rollout)."""
     data = yaml.safe_load((ROOT / "zoo_configs" / "ppo_lstm_optim.yml").read_text())
     block = data[ENV]
     block.update(n_envs=8, n_steps=64, batch_size=256, n_epochs=2, n_timesteps=2048)
     block["callback"] = [
         "callbacks.episode_stats.EpisodeStatsCallback",
-        {"callbacks.kl_servo.KLServoCallback": {"kl_target": 0.001}},
+        {"callbacks.kl_servo.KLServoCallback": {"kl_target": kl_target}},
         {"callbacks.evaluation.DeterministicEvalCallback":
             {"eval_freq": 1024, "n_episodes": 4, "seed": 1_000_000, "verbose": 0}},
     ]
@@ -40,7 +40,9 @@ def smoke_run(tmp_path_factory):
     from hgg.train import train
 
     tmp = tmp_path_factory.mktemp("runs")
-    cfg = _small_config(tmp)
+    # A constant rate and a KL target far above any update's KL: the servo then raises the
+    # clip range and the rate by a known amount after every update (see the servo test).
+    cfg = _small_config(tmp, kl_target=1.0, learning_rate=1.0e-3)
     out = train(cfg, seed=3, runs_dir=tmp, progress=False, argv=["hgg", "train", "--config", str(cfg)])
     return out
 
@@ -51,6 +53,9 @@ def test_smoke_run_writes_its_provenance(smoke_run) -> None:
     assert smoke_run["timesteps"] == 2048
     meta = json.loads((run / "meta.json").read_text())
     assert meta["seed"] == 3 and meta["versions"]["torch"] and meta["segments"][0]["env_seed"] == 3000
+    # the code that ran: commit and dirty flag, for the run and for each segment
+    assert len(meta["git_commit"]) == 40 and isinstance(meta["git_dirty"], bool)
+    assert meta["segments"][0]["git_commit"] == meta["git_commit"]
     assert "hgg train --config" in (run / "command.txt").read_text()
     assert yaml.safe_load((run / "config.yml").read_text())[ENV]["n_envs"] == 8
     assert list((run / "checkpoints").glob("step_*.zip"))
@@ -81,12 +86,37 @@ def test_kl_servo_moves_the_learning_rate_sb3_applies(smoke_run) -> None:
     model = smoke_run["model"]
     assert isinstance(model.lr_schedule, ServoSchedule)
     p = model._current_progress_remaining
-    # the servo moved off the configured values (lr 1e-3, clip 0.2) ...
-    assert model.clip_range(p) != pytest.approx(0.2)
-    assert model.lr_schedule(p) != pytest.approx(1e-3)
-    # ... and the rate SB3 wrote into the optimizer at the last update is the servoed one
-    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(model.lr_schedule(p))
-    assert model.policy.optimizer.param_groups[0]["lr"] != pytest.approx(1e-3)
+    # The smoke run has a constant rate 1e-3, clip 0.2 and KL target 1.0, far above any
+    # update's KL: after each update but the last (4 updates) the clip range goes x1.5
+    # (0.2 -> 0.3 -> 0.45 -> 0.5, its cap) and, being above half the cap, the rate factor too.
+    assert model.clip_range(p) == pytest.approx(0.5)
+    assert model.lr_schedule(p) == pytest.approx(1e-3 * 1.5**3)
+    # the rate SB3 wrote into the optimizer for the last update is the servoed one, not the
+    # configured 1e-3 that a run without the servo would keep
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3 * 1.5**3)
+
+
+def test_run_writes_hparams_for_tensorboard(smoke_run) -> None:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from tensorboard.plugins.hparams import plugin_data_pb2
+
+    ev = next(Path(smoke_run["run_dir"], "tb").rglob("events.out.tfevents.*"))
+    acc = EventAccumulator(str(ev))
+    acc.Reload()
+    content = acc.PluginTagToContent("hparams")
+    start = plugin_data_pb2.HParamsPluginData.FromString(content["_hparams_/session_start_info"])
+    hp = start.session_start_info.hparams
+    assert hp["n_envs"].number_value == 8 and hp["n_steps"].number_value == 64
+    assert hp["learning_rate"].number_value == pytest.approx(1e-3)
+    assert hp["policy"].string_value == "hgg.policies.FusedLstmPolicy"
+    assert hp["callback/KLServoCallback/kl_target"].number_value == 1.0
+    assert hp["seed"].number_value == 3 and hp["config"].string_value == "small"
+    exp = plugin_data_pb2.HParamsPluginData.FromString(content["_hparams_/experiment"]).experiment
+    metrics = {m.name.tag for m in exp.metric_infos}
+    for tag in ("hparams/best_success_rate", "hparams/best_miss_mean_m", "hparams/best_miss_max_m",
+                "hparams/best_speed_err_mean_mps", "hparams/end_timesteps"):
+        assert tag in metrics, tag
+        assert tag in acc.Tags()["scalars"], tag  # the value the HParams table shows
 
 
 def test_kl_servo_rule() -> None:
@@ -139,6 +169,49 @@ def test_resume_continues_steps_and_optimizer(smoke_run, tmp_path) -> None:
     assert evals == [1024, 2048, 3072]
 
 
+class _ServoProbe(BaseCallback):
+    """Records the servo's factors once the callbacks are set up, before any update."""
+
+    def _on_training_start(self) -> None:
+        m = self.model
+        self.lr_factor = _find_servo(m.learning_rate, m.lr_schedule).factor
+        self.clip_factor = _find_servo(m.clip_range).factor
+        self.lr = m.lr_schedule(1.0)
+        self.clip = m.clip_range(1.0)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def test_resume_with_a_config_keeps_the_servo_factors(tmp_path) -> None:
+    from sb3_contrib import RecurrentPPO
+
+    from hgg.train import train
+
+    # KL target far above the KL: one servo step after the first update (2 updates in all)
+    cfg = _small_config(tmp_path, kl_target=1.0, learning_rate=1.0e-3, n_timesteps=1024,
+                        callback=None)
+    data = yaml.safe_load(cfg.read_text())
+    data[ENV]["callback"] = [{"callbacks.kl_servo.KLServoCallback": {"kl_target": 1.0}}]
+    cfg.write_text(yaml.safe_dump(data, sort_keys=False))
+    run = Path(train(cfg, seed=6, runs_dir=tmp_path, progress=False)["run_dir"])
+    last = sorted((run / "checkpoints").glob("step_*.zip"))[-1]
+    saved = RecurrentPPO.load(last, device="cpu")
+    lr_f = _find_servo(saved.learning_rate, saved.lr_schedule).factor
+    clip_f = _find_servo(saved.clip_range).factor
+    assert lr_f == pytest.approx(1.5) and clip_f == pytest.approx(1.5)
+    # continue with another rate and clip range, the servo still on
+    (tmp_path / "tune").mkdir()
+    data[ENV].update(learning_rate=5.0e-4, clip_range=0.1)
+    tune = tmp_path / "tune" / "tune.yml"
+    tune.write_text(yaml.safe_dump(data, sort_keys=False))
+    probe = _ServoProbe()
+    train(tune, resume=run, n_timesteps=1536, progress=False, extra_callbacks=[probe])
+    assert probe.lr_factor == pytest.approx(lr_f) and probe.clip_factor == pytest.approx(clip_f)
+    # the new config's values, scaled by the factors the run had reached
+    assert probe.lr == pytest.approx(5e-4 * lr_f) and probe.clip == pytest.approx(0.1 * clip_f)
+
+
 class _InterruptAt(BaseCallback):
     def __init__(self, at: int) -> None:
         super().__init__()
@@ -181,7 +254,21 @@ def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
     ]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
-    assert list(tmp_path.rglob("hgg-HypersonicGlide-v0.zip"))
+    model_zip = next(tmp_path.rglob("hgg-HypersonicGlide-v0.zip"))
+    # hgg.load_policy finds rl_zoo3's statistics in <env>_<n>/<env>/vecnormalize.pkl ...
+    import pickle
+
+    from hgg.policy_io import PolicyLoadError, load_policy
+
+    stats = model_zip.parent / model_zip.stem / "vecnormalize.pkl"
+    ctrl = load_policy(model_zip)
+    assert ctrl.stats_path == stats
+    with open(stats, "rb") as f:
+        assert ctrl.obs_mean.tolist() == pytest.approx(pickle.load(f).obs_rms.mean.tolist())
+    # ... and refuses the model, rather than fly it unscaled, when they are gone
+    stats.unlink()
+    with pytest.raises(PolicyLoadError, match="vecnormalize.pkl"):
+        load_policy(model_zip)
 
 
 def test_resume_with_new_settings_and_chosen_checkpoint(tmp_path) -> None:

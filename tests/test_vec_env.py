@@ -214,7 +214,77 @@ def test_parallel_kernel_gives_the_same_numbers():
             out += [obs.tobytes(), rew.tobytes(), done.tobytes()]
         return b"".join(out)
 
-    assert trace(True) == trace(False)
+    assert trace("always") == trace(False)
+
+
+def _slowed(monkeypatch, delay: dict) -> None:
+    """Stand-ins for both kernels: the serial kernel's numbers, each after the delay (s) that
+    ``delay`` gives it, so that the choice's timing has a known answer."""
+    import time
+
+    import hgg.kernel as kn
+    from hgg.envs import vec
+
+    serial = kn.step_batch
+
+    def kernel(name):
+        def run(*args):
+            if delay[name]:
+                time.sleep(delay[name])
+            serial(*args)
+        return run
+
+    monkeypatch.setattr(kn, "step_batch", kernel("serial"))
+    monkeypatch.setattr(kn, "step_batch_parallel", kernel("threads"))
+    monkeypatch.setattr(vec, "free_cores", lambda: 2.0)  # the load-average pre-check passes
+    monkeypatch.setattr(vec, "usable_cores", lambda: 2)
+
+
+def test_parallel_true_uses_threads_only_where_they_pay(monkeypatch):
+    delay = {"serial": 0.0, "threads": 0.005}
+    _slowed(monkeypatch, delay)
+    rng = np.random.default_rng(3)
+    acts = [_actions(rng, 64) for _ in range(40)]
+    ref = GlideVecEnv(64, "Optim", ALL_ON, seed=2)
+    ref.reset()
+    ref_obs = [ref.step(a)[0] for a in acts]
+
+    # threads slower: the trial keeps the serial kernel
+    env = GlideVecEnv(64, "Optim", ALL_ON, seed=2, parallel=True)
+    env.reset()
+    for a, want in zip(acts[:10], ref_obs, strict=False):
+        np.testing.assert_array_equal(env.step(a)[0], want)
+    assert env.threads.enabled and not env.threads.threads
+    assert env.threads.decisions[0][1:] == (False, "trial: threads over 4x slower")
+
+    # threads faster: chosen; then they turn slow (the other core got busy): back to serial
+    delay.update(serial=0.005, threads=0.0)
+    env = GlideVecEnv(64, "Optim", ALL_ON, seed=2, parallel=True)
+    env.reset()
+    for a, want in zip(acts[:20], ref_obs, strict=False):
+        np.testing.assert_array_equal(env.step(a)[0], want)
+    assert env.threads.threads and env.threads.decisions[-1][1:] == (True, "trial: threads faster")
+    delay["threads"] = 0.02
+    for a, want in zip(acts[20:], ref_obs[20:], strict=True):
+        np.testing.assert_array_equal(env.step(a)[0], want)  # same numbers on either kernel
+    assert not env.threads.threads
+    assert env.threads.decisions[-1][1:] == (False, "threaded steps slower than serial")
+
+
+def test_parallel_true_stays_serial_for_small_batches_or_one_core(monkeypatch):
+    from hgg.envs import vec
+
+    assert not GlideVecEnv(8, parallel=True).threads.enabled
+    monkeypatch.setattr(vec, "usable_cores", lambda: 1)
+    assert not GlideVecEnv(64, parallel=True).threads.enabled
+    monkeypatch.setattr(vec, "usable_cores", lambda: 2)
+    monkeypatch.setattr(vec, "free_cores", lambda: 0.0)  # the other core is busy
+    env = GlideVecEnv(64, parallel=True)
+    env.reset()
+    env.step(np.zeros((64, 2)))
+    assert env.threads.decisions == [(1, False, "no free core (load average)")]
+    with pytest.raises(ValueError, match="parallel"):
+        GlideVecEnv(64, parallel="yes")
 
 
 def test_an_episode_does_not_depend_on_its_lane_or_neighbours():

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -17,12 +18,142 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+from hgg import kernel as kn
 from hgg.params import Scenario
 from hgg.randomisation import nominal_episode, randomisers
 from hgg.scenarios import get_scenario
 from hgg.sim import BatchSim, check_actions
 
-__all__ = ["GlideVecEnv"]
+__all__ = ["GlideVecEnv", "ThreadChoice", "free_cores"]
+
+#: fewest episodes for which the threaded kernel is tried: below, each of two threads would
+#: get at most two blocks of 8 lanes, too little work to pay for waking a thread
+MIN_THREADED_ENVS = 4 * kn.W
+
+
+def usable_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def free_cores() -> float:
+    """:func:`usable_cores` minus the 1-minute load average (can be negative).
+
+    The load average counts this process too while it runs, so about 1 on an otherwise idle
+    2-core machine means that one more core is free.
+    """
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        load = 0.0
+    return usable_cores() - load
+
+
+def _run(sim: Any, kernel: Callable[..., Any], actions: np.ndarray) -> None:
+    """One guidance period of ``sim`` on ``kernel`` (the same arguments as ``BatchSim.step``)."""
+    kernel(sim.X, sim.T, sim.K, sim.P, sim.C, actions, sim.ANOISE, sim.ONOISE, sim.ACC,
+           sim.OBS, sim.REW, sim.TERM, sim.TRUNC, sim.MET, sim.F)
+
+
+class ThreadChoice:
+    """Steps a :class:`~hgg.sim.BatchSim` on the threaded kernel only while that is faster.
+
+    Numba's thread pool pays for large batches on idle cores, but a thread that waits for a
+    busy core stalls the whole step: with the other core of a 2-core machine busy, the
+    threaded kernel ran 100x slower than the serial one at N = 64. So threads are used only
+
+    1. for batches of at least :data:`MIN_THREADED_ENVS` in a process that may use two or
+       more cores (``os.sched_getaffinity``);
+    2. while a core looks free (:func:`free_cores` >= 0.5, a cheap pre-check); and
+    3. when a timed trial on this very batch says so: after one untimed call (the first use
+       loads the compiled kernel and starts the pool), serial and threaded steps alternate,
+       ``trial`` of each, and threads win only below 0.9 x the serial median.
+
+    The two kernels give identical numbers, so trial steps are ordinary steps. While threads
+    are in use, ``patience`` steps in a row slower than 1.25 x the serial median switch back
+    to serial at once. The choice is re-examined every ``recheck`` steps; a re-examination
+    that keeps the serial kernel doubles the interval (up to 64x), so that on a busy machine
+    the trials cost less and less.
+
+    Args:
+        n: batch size.
+        wanted: False: always the serial kernel.
+        trial: timed steps of each kernel per trial.
+        recheck: steps between re-examinations at first.
+        patience: slow threaded steps in a row that trigger the fallback.
+    """
+
+    def __init__(self, n: int, wanted: bool, trial: int = 3, recheck: int = 256,
+                 patience: int = 3) -> None:
+        self.enabled = bool(wanted) and n >= MIN_THREADED_ENVS and usable_cores() >= 2
+        self.trial, self.patience = int(trial), int(patience)
+        self.base_recheck = int(recheck)
+        self.threads = False  #: whether the threaded kernel is in use now
+        #: (step, threads, reason) of each choice made, for reports such as ``make bench``
+        self.decisions: list[tuple[int, bool, str]] = []
+        self._recheck = self.base_recheck
+        self._steps = 0
+        self._next = 0  # step at which the next examination is due
+        self._warm = False
+        self._in_trial = False
+        self._times: dict[bool, list[float]] = {False: [], True: []}
+        self._serial_ref = float("inf")
+        self._slow = 0
+
+    def _decide(self, threads: bool, why: str) -> None:
+        kept_serial = not threads and not self.threads
+        self._recheck = (min(2 * self._recheck, 64 * self.base_recheck) if kept_serial
+                         else self.base_recheck)
+        self.threads, self._in_trial, self._slow = threads, False, 0
+        self._next = self._steps + self._recheck
+        self.decisions.append((self._steps, threads, why))
+
+    def _trial_pick(self) -> bool | None:
+        """The kernel of the next trial step (True: threaded); None once decided."""
+        ts, tp = self._times[False], self._times[True]
+        if ts and tp and tp[-1] > 4.0 * float(np.median(ts)):
+            self._serial_ref = float(np.median(ts))
+            self._decide(False, "trial: threads over 4x slower")
+            return None
+        if len(ts) >= self.trial and len(tp) >= self.trial:
+            self._serial_ref = float(np.median(ts))
+            faster = float(np.median(tp)) < 0.9 * self._serial_ref
+            self._decide(faster, "trial: threads faster" if faster else "trial: serial faster")
+            return None
+        return len(tp) < len(ts)
+
+    def step(self, sim: Any, actions: np.ndarray) -> None:
+        """Advance ``sim`` one guidance period under checked ``actions``."""
+        self._steps += 1
+        if not self.enabled:
+            _run(sim, kn.step_batch, actions)
+            return
+        if not self._in_trial and self._steps >= self._next:
+            if free_cores() < 0.5:
+                self._decide(False, "no free core (load average)")
+            else:
+                self._in_trial = True
+                self._times = {False: [], True: []}
+        threads = self.threads
+        if self._in_trial:
+            if not self._warm:
+                self._warm = True
+                _run(sim, kn.step_batch_parallel, actions)
+                return
+            pick = self._trial_pick()
+            threads = self.threads if pick is None else pick
+        t = time.perf_counter()
+        _run(sim, kn.step_batch_parallel if threads else kn.step_batch, actions)
+        dt = time.perf_counter() - t
+        if self._in_trial:
+            self._times[threads].append(dt)
+        elif threads:
+            self._slow = self._slow + 1 if dt > 1.25 * self._serial_ref else 0
+            if self._slow >= self.patience:
+                self._decide(False, "threaded steps slower than serial")
 
 
 class GlideVecEnv(VecEnv):
@@ -48,9 +179,11 @@ class GlideVecEnv(VecEnv):
         overrides: parameter overrides, as for :class:`~hgg.envs.GlideEnv`.
         enforce_constraints: as for :class:`~hgg.envs.GlideEnv`.
         seed: if given, the seed of env 0 (env i gets ``seed + i``) at the first reset.
-        parallel: step the batch on numba's thread pool (see :class:`hgg.sim.BatchSim`);
-            results are identical either way. Off by default: in training the cores belong
-            to torch.
+        parallel: ``True``: step the batch on numba's thread pool where that is faster
+            than the calling thread alone, as :class:`ThreadChoice` measures on the way
+            (never on a busy machine, never for small batches); ``"always"``: the threaded
+            kernel at every step, whatever it costs (for benchmarks and tests). Results are
+            identical either way. Off by default: in training the cores belong to torch.
     """
 
     def __init__(
@@ -60,14 +193,18 @@ class GlideVecEnv(VecEnv):
         overrides: Mapping[str, Any] | None = None,
         enforce_constraints: bool | None = None,
         seed: int | None = None,
-        parallel: bool = False,
+        parallel: bool | str = False,
     ) -> None:
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         s = get_scenario(scenario, overrides, enforce_constraints)
         self.scenario: Scenario = s
         self.render_mode = None
-        self.sim = BatchSim(s, num_envs, parallel=parallel)
+        if parallel not in (True, False, "always"):
+            raise ValueError(f"parallel must be True, False or 'always', got {parallel!r}")
+        self.sim = BatchSim(s, num_envs, parallel=parallel == "always")
+        #: the kernel choice of ``parallel=True`` (disabled for False and "always")
+        self.threads = ThreadChoice(num_envs, parallel is True)
         self._nominal = nominal_episode(s)
         self._randomisers = randomisers(s)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
@@ -108,7 +245,10 @@ class GlideVecEnv(VecEnv):
         sim = self.sim
         if self._rngs[0] is None:
             raise RuntimeError("reset() must be called before step()")
-        sim.step(self._actions)
+        if self.threads.enabled:
+            self.threads.step(sim, self._actions)
+        else:
+            sim.step(self._actions)
         self._actions = None
         dones = sim.TERM | sim.TRUNC
         rewards = sim.REW.astype(np.float32)

@@ -70,6 +70,11 @@ def _lqr_check(path: Path, mission: str) -> dict[str, float]:
 
 def run(args: argparse.Namespace) -> int:
     """Solve, check and cache each requested mission; 0 on success, 1 if IPOPT failed."""
+    from hgg import checks
+
+    checks.int_range("--nodes", args.nodes, 10, 2000)
+    checks.int_range("--print-level", args.print_level, 0, 12)
+    checks.output_folder("--out", args.out)
     status = 0
     for mission in args.missions:
         try:

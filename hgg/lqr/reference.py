@@ -74,6 +74,7 @@ from hgg.core.eom import state_rates
 from hgg.params import Scenario
 from hgg.randomisation import Episode, nominal_episode
 from hgg.scenarios import get_scenario
+from hgg.shipped import shipped_path
 from hgg.sim import BatchSim
 
 __all__ = [
@@ -96,8 +97,9 @@ D2R = math.pi / 180.0
 MISSIONS: dict[str, float] = {"lat0": 0.0, "lat30": 30.0}
 """The two 8000 km missions of Sec. V.B: start and target latitude [deg], by name."""
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "lqr"
-"""Where the cached references live (``reference_<mission>.npz``)."""
+MODELS_DIR = shipped_path("lqr")
+"""Where the cached references live (``reference_<mission>.npz``): ``models/lqr`` in a source
+checkout, package data in an installed wheel (:mod:`hgg.shipped`)."""
 
 NX, NU = 8, 2
 # NLP scaling: physical x = _X_OFF + _X_SCALE * z (simulator order R, theta, phi, V, gamma,

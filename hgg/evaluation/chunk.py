@@ -1,0 +1,189 @@
+"""Flying one chunk of episodes of one scenario together in a batched env."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+from hgg.envs.vec import GlideVecEnv
+from hgg.evaluation.seeds import episode_seed
+from hgg.params import Scenario
+from hgg.scenarios import get_scenario
+
+__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "run_chunk", "single_threaded_torch"]
+
+DEFAULT_CHUNK = 1000
+"""Episodes per batched env; part of what fixes the results (see :mod:`hgg.evaluation`)."""
+
+
+EPISODE_COLUMNS: tuple[str, ...] = (
+    "scenario", "episode", "seed", "controller",
+    "miss_m", "miss_closest_m", "miss_north_m", "miss_east_m",
+    "alt_err_m", "speed_err_mps", "flight_time_s", "end_reason",
+    "success", "violation", "viol_heating", "viol_dyn_pressure", "viol_load",
+    "peak_heating_w_m2", "peak_dyn_pressure_pa", "peak_load_mps2",
+    "path_count", "heating_sum", "heating_sumsq", "dyn_pressure_sum", "dyn_pressure_sumsq",
+    "load_sum", "load_sumsq",
+    "episode_return", "episode_steps",
+    "mass_kg", "area_m2", "lift_scale", "drag_scale", "density_scale",
+    "gain_bank", "gain_aoa",
+)
+"""Columns of ``episodes.csv``, in order. Units are in the names (W/m^2, Pa, m/s^2, m, s).
+
+``path_count`` and the ``*_sum``/``*_sumsq`` columns are sums over the episode's guidance
+steps of the heating rate [W/m^2], dynamic pressure [Pa] and load [m/s^2] and of their
+squares, from which :mod:`hgg.tables` pools Table 8's all-time-steps statistics exactly.
+``gain_*`` below 1 mark a failed actuator.
+"""
+
+
+
+class EvalVecEnv(GlideVecEnv):
+    """A GlideVecEnv that draws a random episode only at the first reset.
+
+    Rows whose first episode has ended are restarted on the nominal episode, which needs no
+    random draws (the draws cost about 0.4 ms per episode, as much as a hundred env steps);
+    the evaluation ignores those rows from then on. When ``record`` is set, the state of a
+    row just before such a restart (its terminal state) is kept in ``terminal_states``.
+    """
+
+    def __init__(self, *args: Any, record: bool = False, **kw: Any) -> None:
+        self._resetting = False
+        self._record = record
+        self.terminal_states: dict[int, tuple[dict[str, float], dict[str, float]]] = {}
+        super().__init__(*args, **kw)
+
+    def reset(self):  # type: ignore[no-untyped-def]
+        self._resetting = True
+        try:
+            out = super().reset()
+        finally:
+            self._resetting = False
+        self.first_episodes = list(self.sim.episodes)
+        return out
+
+    def _new_episode(self, i: int) -> None:
+        if self._resetting:
+            super()._new_episode(i)
+            return
+        if self._record and i not in self.terminal_states:
+            self.terminal_states[i] = (self.sim.state_info(i), self.sim.path_info(i))
+        self.sim.load(i, self._nominal)
+
+
+def _row(info: dict[str, Any], ep: Any) -> dict[str, Any]:
+    v = info["violations"]
+    ps = info["path_sums"]
+    return {
+        "miss_m": info["miss_m"],
+        "miss_closest_m": info["miss_closest_m"],
+        "miss_north_m": info["miss_north_m"],
+        "miss_east_m": info["miss_east_m"],
+        "alt_err_m": info["alt_err_m"],
+        "speed_err_mps": info["speed_err_mps"],
+        "flight_time_s": info["flight_time_s"],
+        "end_reason": info["end_reason"],
+        "success": bool(info["success"]),
+        "violation": bool(info["violation"]),
+        "viol_heating": bool(v["heating"]),
+        "viol_dyn_pressure": bool(v["dyn_pressure"]),
+        "viol_load": bool(v["load"]),
+        "peak_heating_w_m2": info["peak_heating_w_m2"],
+        "peak_dyn_pressure_pa": info["peak_dyn_pressure_pa"],
+        "peak_load_mps2": info["peak_load_mps2"],
+        "path_count": int(ps["count"]),
+        "heating_sum": ps["heating"][0],
+        "heating_sumsq": ps["heating"][1],
+        "dyn_pressure_sum": ps["dyn_pressure"][0],
+        "dyn_pressure_sumsq": ps["dyn_pressure"][1],
+        "load_sum": ps["load"][0],
+        "load_sumsq": ps["load"][1],
+        "episode_return": info["episode_return"],
+        "episode_steps": int(info["episode_steps"]),
+        "mass_kg": float(ep.mass_kg),
+        "area_m2": float(ep.area_m2),
+        "lift_scale": float(ep.lift_scale),
+        "drag_scale": float(ep.drag_scale),
+        "density_scale": float(ep.density_scale),
+        "gain_bank": float(ep.gain_bank),
+        "gain_aoa": float(ep.gain_aoa),
+    }
+
+
+@contextlib.contextmanager
+def single_threaded_torch() -> Iterator[None]:
+    """Run torch with one intra-op thread (bitwise-stable inference), restoring afterwards."""
+    torch = sys.modules.get("torch")
+    if torch is None:
+        yield
+        return
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(n)
+
+
+def run_chunk(
+    controller: Any,
+    scenario: str | Scenario,
+    first_episode: int,
+    n: int,
+    seed: int = 0,
+    on_episode: Callable[[int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Fly episodes ``first_episode .. first_episode + n - 1`` of one scenario together.
+
+    Args:
+        controller: the controller; it is reset for ``n`` envs.
+        scenario: scenario name or object.
+        first_episode: index of the chunk's first episode within the scenario.
+        n: number of episodes (env rows).
+        seed: the user seed S.
+        on_episode: called with the number of episodes that ended at each guidance step.
+
+    Returns:
+        One dict per episode, in episode order, with the :data:`EPISODE_COLUMNS`.
+    """
+    s = get_scenario(scenario)
+    seed0 = episode_seed(scenario, first_episode, seed)
+    env = EvalVecEnv(n, s, enforce_constraints=False, seed=seed0)
+    controller.reset(n)
+    try:
+        obs = env.reset()
+    except Exception as exc:
+        raise type(exc)(
+            f"{s.name}: drawing episodes {first_episode}..{first_episode + n - 1} (reset seeds "
+            f"{seed0}..{seed0 + n - 1}) failed: {exc}") from exc
+    first = env.first_episodes
+    starts = np.ones(n, dtype=bool)
+    ended = np.zeros(n, dtype=bool)
+    rows: list[dict[str, Any] | None] = [None] * n
+    limit = env.sim.kmax + 2
+    for _ in range(limit):
+        actions = controller.act(obs, env, starts)
+        obs, _rew, dones, infos = env.step(actions)
+        new = np.flatnonzero(dones & ~ended)
+        for e in new:
+            rows[e] = _row(infos[e], first[e])
+        ended |= dones
+        starts = dones
+        if on_episode is not None and new.size:
+            on_episode(int(new.size))
+        if ended.all():
+            break
+    else:  # pragma: no cover - the env truncates at the scenario's max flight time
+        raise RuntimeError(f"{n} episodes of {s.name} did not end within {limit} steps")
+    name = getattr(controller, "name", type(controller).__name__)
+    out: list[dict[str, Any]] = []
+    for i, r in enumerate(rows):
+        assert r is not None
+        j = first_episode + i
+        out.append({"scenario": s.name, "episode": j, "seed": seed0 + i, "controller": name,
+                    **r})
+    return out
