@@ -63,6 +63,14 @@ TARGETS: dict[str, str] = {
 """The main recipe's targets (issue 12), met by the worst seed."""
 
 
+class JobsFailed(RuntimeError):
+    """Some jobs of a study failed; the others finished and were written."""
+
+    def __init__(self, failures: list[str]) -> None:
+        super().__init__(f"{len(failures)} job(s) failed: " + "; ".join(failures))
+        self.failures = failures
+
+
 @dataclass(frozen=True)
 class Job:
     """One training run of a study: a config and a seed."""
@@ -414,6 +422,7 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
     state: dict[Job, str] = {}
     stop = _stop_file(args[0])
     stop.unlink(missing_ok=True)
+    failed: list[str] = []
     pool = cf.ProcessPoolExecutor(n_workers, mp_context=mp.get_context("spawn"))
     try:
         futs = {pool.submit(_job_entry, j, *args): j for j in todo}
@@ -428,6 +437,15 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
             done, pending = cf.wait(pending, timeout=2.0, return_when=cf.FIRST_COMPLETED)
             for f in done:
                 job = futs[f]
+                exc = f.exception()
+                if isinstance(exc, KeyboardInterrupt):
+                    raise exc
+                if exc is not None:
+                    # One job's failure must not lose the others: report it, go on.
+                    state[job] = "failed"
+                    failed.append(f"{job.name} seed {job.seed}: {type(exc).__name__}: {exc}")
+                    print(f"hgg study: {failed[-1]}", file=sys.stderr, flush=True)
+                    continue
                 state[job] = "done"
                 finished(job, f.result())
     except BaseException:
@@ -448,6 +466,8 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
         display.close()
     pool.shutdown(wait=True)
     stop.unlink(missing_ok=True)
+    if failed:
+        raise JobsFailed(failed)
 
 
 def _run_ray(todo: list[Job], args: tuple, n_workers: int, address: str | None, finished: Any,
@@ -666,5 +686,9 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("hgg study: interrupted; run the same command again to continue", file=sys.stderr)
         return 130
+    except JobsFailed as exc:
+        print(f"hgg study: error: {exc}; the other jobs are in {out / 'study.csv'}",
+              file=sys.stderr)
+        return 1
     print(f"hgg study: wrote {out / 'study.csv'} and {out / 'README.md'}")
     return 0
