@@ -553,6 +553,45 @@ def _target_lines(df: pd.DataFrame) -> list[str]:
     return lines
 
 
+def comparison_lines(df: pd.DataFrame, order: Sequence[str]) -> list[str]:
+    """Recipe x seed table: the Optim test, validation, generalisation rows, speed, time.
+
+    Recipes are compared here by their validation columns; the Table 7 columns beside them
+    were measured after each run's policy was chosen and are there to report, not to choose.
+    """
+    from hgg.scenarios import VALIDATION_SCENARIOS
+
+    def cell(g: pd.DataFrame, scen: str, col: str = "success_pct", nd: int = 1) -> str:
+        r = g[g["scenario"] == scen]
+        return _fmt(r[col].iloc[0], nd) if len(r) else ""
+
+    lines = ["| recipe | seed | Optim success / viol. | Optim miss mean / max | worst validation "
+             "success | Short | PV=10 | Divert=1.0-480 | Divert=1.0-720 | Optim abs(V err) "
+             "(signed) | time to the Optim bar | policy chosen at |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for cfg in order:
+        d = df[df["config"] == cfg]
+        for seed in sorted(int(x) for x in d["seed"].unique()):
+            g = d[d["seed"] == seed]
+            o = g[g["scenario"] == "Optim"]
+            if not len(o):
+                continue
+            o = o.iloc[0]
+            val = g[g["scenario"].isin(VALIDATION_SCENARIOS)]["success_pct"]
+            bar = o["bar_wall_s"]
+            bar_txt = "never" if bar != bar or bar is None else \
+                f"{_fmt(bar)} s ({float(o['bar_steps']) / 1e6:.2f}M)"
+            lines.append(
+                f"| {cfg} | {seed} | {o['success_pct']:.2f} / {o['violation_pct']:.2f} | "
+                f"{_fmt(o['miss_mean_m'])} / {_fmt(o['miss_max_m'])} | "
+                f"{_fmt(val.min(), 2) if len(val) else ''} | {cell(g, 'Short')} | "
+                f"{cell(g, 'PV=10', nd=2)} | {cell(g, 'Divert=1.0-480', nd=2)} | "
+                f"{cell(g, 'Divert=1.0-720', nd=2)} | {_fmt(o['speed_err_mean_mps'])} "
+                f"({_fmt(o['speed_err_signed_mps'])}) | {bar_txt} | "
+                f"{float(o['train_steps']) / 1e6:.2f}M |")
+    return lines
+
+
 def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
     """The study's Markdown page: per config, mean and worst seed per scenario, targets, rows."""
     from hgg.paper import TABLE7
@@ -568,6 +607,13 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
     order = [c for c in (configs or []) if c in set(df["config"])] or \
         list(dict.fromkeys(df["config"]))
     scen_order = list(TEST_SCENARIOS) + list(VALIDATION_SCENARIOS)
+    if len(order) > 1:
+        lines += ["## Recipes side by side", "",
+                  "One row per recipe and seed (success in %, miss in m, speed in m/s; the "
+                  "time to the Optim bar is training time, checks excluded). Recipes are "
+                  "chosen between by the validation column; the Table 7 columns were flown "
+                  "afterwards and only report.", ""]
+        lines += comparison_lines(df, order) + [""]
     for cfg in order:
         d = df[df["config"] == cfg]
         seeds = sorted(int(s) for s in d["seed"].unique())
