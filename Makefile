@@ -14,7 +14,7 @@ WORKERS ?= 2
 LOGDIR  ?=
 
 .PHONY: install test test-fast bench lint demo train tensorboard eval eval-all eval-lqr bench-eval \
-        reference figures tables bench-train study clean
+        reference figures tables bench-train study robustness clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -55,8 +55,8 @@ study: $(STAMP)  ## the main recipe on 5 seeds, each policy chosen by validation
 bench-train: $(STAMP)  ## time to 99 % success from scratch
 	$(PYTHON) -m hgg.bench_train --config $(CONFIG) --seed $(SEED)
 
-tensorboard: $(STAMP)
-	$(BIN)/tensorboard --logdir runs
+tensorboard: $(STAMP)  ## TensorBoard on runs/, opening on the Mission view (custom scalars)
+	$(PYTHON) -m callbacks.dashboard --logdir runs
 
 eval-all: $(STAMP)  ## Tables 7, 8 (and 10, 11) with the shipped policy, figures, results page
 	$(BIN)/hgg eval-all --episodes $(EPISODES) --workers $(WORKERS) --out results --page docs/results.md
@@ -75,6 +75,13 @@ figures: $(STAMP)  ## redraw Figs. 4-8 from results/ and runs/
 
 tables: $(STAMP)  ## rebuild the tables and docs/results.md from results/
 	$(BIN)/hgg tables --results results --page docs/results.md
+
+ROBUST_EPISODES ?= 2000
+ROBUST_BASE ?= Optim
+robustness: $(STAMP)  ## robustness curves (policy and LQR) into results/robustness and docs/robustness.md
+	$(BIN)/hgg sweep --standard --controllers policy,lqr --base $(ROBUST_BASE) \
+		--episodes $(ROBUST_EPISODES) --workers $(WORKERS) --no-progress \
+		--out results/robustness --page docs/robustness.md
 
 clean:
 	rm -rf bench_out .pytest_cache .hypothesis

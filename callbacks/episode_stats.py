@@ -23,6 +23,7 @@ FIELDS = (
     + [f"violation_{c}_rate" for c in _CONSTRAINTS]
     + [f"{p}_{s}" for p in _PEAKS for s in ("mean", "max")]
     + ["length_mean", "return_mean", "learning_rate", "clip_range", "approx_kl"]
+    + ["return_std", "return_min", "length_max"]
 )
 
 
@@ -31,10 +32,12 @@ class EpisodeStatsCallback(BaseCallback):
 
     Written under ``episode/``: terminal miss (mean, std, max, median; m), absolute altitude
     error (m) and speed error (m/s), success rate, violation rate (any, and per constraint),
-    peak heating rate (W/m^2), dynamic pressure (Pa) and load (m/s^2), episode length (steps)
-    and return; under ``optim/``: the learning rate, clip range and approximate KL in force.
-    Optionally appends the same numbers to a CSV file (one row per rollout), which
-    ``hgg.train`` uses for learning-curve plots.
+    peak heating rate (W/m^2), dynamic pressure (Pa) and load (m/s^2), episode length (mean
+    and max, steps) and return (mean, standard deviation and minimum: the series of the
+    paper's Fig. 4). Optionally appends the same numbers, with the learning rate, clip range
+    and approximate KL in force, to a CSV file (one row per rollout), which ``hgg.train``
+    uses for learning-curve plots; those three are not logged to TensorBoard again, where
+    SB3's ``train/learning_rate``, ``train/clip_range`` and ``train/approx_kl`` hold them.
 
     Args:
         csv_path: CSV file to append rows to (``None``: no file).
@@ -81,8 +84,13 @@ class EpisodeStatsCallback(BaseCallback):
                 v = np.array([i[key] for i in inf], float)
                 row[f"{key}_mean"] = float(v.mean())
                 row[f"{key}_max"] = float(v.max())
-            row["length_mean"] = float(np.mean([i["episode_steps"] for i in inf]))
-            row["return_mean"] = float(np.mean([i["episode_return"] for i in inf]))
+            steps = np.array([i["episode_steps"] for i in inf], float)
+            ret = np.array([i["episode_return"] for i in inf], float)
+            row["length_mean"] = float(steps.mean())
+            row["length_max"] = float(steps.max())
+            row["return_mean"] = float(ret.mean())
+            row["return_std"] = float(ret.std())
+            row["return_min"] = float(ret.min())
             for k, v in row.items():
                 if k not in ("timesteps", "wall_s"):
                     self.logger.record(f"episode/{k}", v)
@@ -91,10 +99,6 @@ class EpisodeStatsCallback(BaseCallback):
         row["clip_range"] = float(m.clip_range(p))
         kl = self.logger.name_to_value.get("train/approx_kl")
         row["approx_kl"] = float("nan") if kl is None else float(kl)
-        self.logger.record("optim/learning_rate", row["learning_rate"])
-        self.logger.record("optim/clip_range", row["clip_range"])
-        if kl is not None:
-            self.logger.record("optim/approx_kl", row["approx_kl"])
         self.last = row
         self._infos = []
         if self.csv_path:

@@ -138,8 +138,8 @@ class KLServoCallback(BaseCallback):
         if kl is None:
             return
         self.update(float(kl), m._current_progress_remaining)
-        p = m._current_progress_remaining
-        self.logger.record("servo/kl", float(kl))
+        # Only what SB3 does not log already: the KL, rate and clip range in force are its
+        # train/approx_kl, train/learning_rate and train/clip_range.
         self.logger.record("servo/lr_factor", self.lr_schedule.factor)
-        self.logger.record("servo/learning_rate", self.lr_schedule(p))
-        self.logger.record("servo/clip_range", self.clip_schedule(p))
+        self.logger.record("servo/clip_factor", self.clip_schedule.factor)
+        self.logger.record("servo/kl_target", self.kl_target)

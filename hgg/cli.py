@@ -38,6 +38,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "eval": ("hgg.evaluation.cli", "evaluate a policy or the LQR on chosen scenarios"),
     "eval-all": ("hgg.evaluate_all", "every Table 6 scenario: Tables 7, 8, 10, 11 and figures"),
     "eval-lqr": ("hgg.evaluate_lqr", "the LQR benchmark: Tables 10 and 11"),
+    "sweep": ("hgg.sweep", "robustness curves: success and CEP against one parameter"),
     "study": ("hgg.study", "train a recipe on several seeds, choose honestly, test every row"),
     "reference": ("hgg.lqr.cli", "solve the optimal reference trajectories"),
     "figures": ("hgg.figures", "regenerate figures from saved results"),

@@ -1,9 +1,11 @@
 """The paper's figures from saved results (matplotlib, Agg backend, PNG and PDF).
 
-* Fig. 4 and Fig. 5: learning curves (reward and episode length; terminal miss) read from a
-  training run's TensorBoard event files.
-* Fig. 6: terminal miss scatter in the target-centred North-East frame and histograms of
-  |altitude error| and |speed error|, one scenario ("Optim").
+* Fig. 4 and Fig. 5: learning curves (Fig. 4: mean, SD and minimum reward, mean and maximum
+  steps per episode; Fig. 5: terminal miss) read from a training run's TensorBoard event
+  files, with the step of the policy in use marked.
+* Fig. 6: terminal miss scatter in the target-centred North-East frame, with its CEP50 and
+  CEP90 circles, and histograms of the signed altitude and speed errors (so a bias shows),
+  one scenario ("Optim").
 * Fig. 7: one trajectory: altitude, speed, heading error, flight-path-angle error,
   velocity-field error, angle of attack, bank angle and range against time, and the ground
   track.
@@ -61,9 +63,55 @@ def _save(fig: Any, stem: Path) -> list[Path]:
     return out
 
 
+def fig6_figure(episodes: pd.DataFrame, scenario: str = "Optim", title: str = "Meta-RL"
+                ) -> Any:
+    """The Fig. 6 matplotlib figure (see :func:`fig6_accuracy`); the caller closes it."""
+    import numpy as np
+
+    from hgg.stats import cep
+
+    d = episodes[episodes["scenario"] == scenario] if "scenario" in episodes else episodes
+    if d.empty:
+        d = episodes
+        scenario = ", ".join(dict.fromkeys(episodes["scenario"])) if "scenario" in episodes \
+            else ""
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4))
+    ax[0].scatter(d["miss_east_m"], d["miss_north_m"], s=4, alpha=0.5)
+    ax[0].plot([0], [0], "r+", ms=12, mew=2, label="target")
+    ang = np.linspace(0, 2 * np.pi, 181)
+    for q, ls in ((0.5, "--"), (0.9, ":")):
+        r = cep(d["miss_north_m"], d["miss_east_m"], q)
+        if math.isfinite(r):
+            ax[0].plot(r * np.cos(ang), r * np.sin(ang), "k", ls=ls, lw=1,
+                       label=f"CEP{int(q * 100)} {r:.0f} m")
+    ax[0].set_xlabel("East (m)")
+    ax[0].set_ylabel("North (m)")
+    ax[0].set_title("Terminal miss")
+    ax[0].set_aspect("equal", adjustable="datalim")
+    ax[0].legend(loc="best", fontsize=8)
+    ax[0].grid(alpha=0.3)
+    for a, col, lab, c in ((ax[1], "alt_err_m", "altitude error (m)", "C2"),
+                           (ax[2], "speed_err_mps", "speed error (m/s)", "C1")):
+        v = d[col].astype(float)
+        a.hist(v, bins=50, color=c)
+        a.axvline(0.0, color="k", lw=1)
+        a.axvline(float(v.mean()), color="r", ls="--", lw=1, label=f"mean {v.mean():.1f}")
+        a.set_xlabel(f"{lab}, signed")
+        a.set_ylabel("episodes")
+        a.legend(fontsize=8, loc="best")
+        a.grid(alpha=0.3)
+    fig.suptitle(f"{title} guidance accuracy (\"{scenario}\", {len(d)} episodes)")
+    fig.tight_layout()
+    return fig
+
+
 def fig6_accuracy(episodes: pd.DataFrame, stem: str | os.PathLike[str],
                   scenario: str = "Optim", title: str = "Meta-RL") -> list[Path]:
-    """Fig. 6: miss scatter (North-East, target-centred) and error histograms.
+    """Fig. 6: miss scatter (North-East, target-centred) and signed error histograms.
+
+    The scatter carries the CEP50 and CEP90 circles (radii about the target holding 50 % and
+    90 % of the impacts, :func:`hgg.stats.cep`); the histograms show the signed altitude [m]
+    and speed [m/s] errors with their means, so that a bias is seen.
 
     Args:
         episodes: per-episode frame with ``scenario, miss_north_m, miss_east_m,
@@ -75,28 +123,7 @@ def fig6_accuracy(episodes: pd.DataFrame, stem: str | os.PathLike[str],
     Returns:
         The PNG and PDF paths.
     """
-    d = episodes[episodes["scenario"] == scenario]
-    if d.empty:
-        d = episodes
-        scenario = ", ".join(dict.fromkeys(episodes["scenario"]))
-    fig, ax = plt.subplots(1, 3, figsize=(13, 4))
-    ax[0].scatter(d["miss_east_m"], d["miss_north_m"], s=4, alpha=0.5)
-    ax[0].plot([0], [0], "r+", ms=12, mew=2, label="target")
-    ax[0].set_xlabel("East (m)")
-    ax[0].set_ylabel("North (m)")
-    ax[0].set_title("Terminal miss")
-    ax[0].set_aspect("equal", adjustable="datalim")
-    ax[0].legend(loc="best", fontsize=8)
-    ax[0].grid(alpha=0.3)
-    for a, col, lab in ((ax[1], "alt_err_m", "|altitude error| (m)"),
-                        (ax[2], "speed_err_mps", "|speed error| (m/s)")):
-        a.hist(d[col].abs(), bins=50, color="C1" if col == "speed_err_mps" else "C2")
-        a.set_xlabel(lab)
-        a.set_ylabel("episodes")
-        a.grid(alpha=0.3)
-    fig.suptitle(f"{title} guidance accuracy (\"{scenario}\", {len(d)} episodes)")
-    fig.tight_layout()
-    return _save(fig, Path(stem))
+    return _save(fig6_figure(episodes, scenario, title), Path(stem))
 
 
 def fig7_trajectory(traj: pd.DataFrame, stem: str | os.PathLike[str],
@@ -281,14 +308,26 @@ _MISS = {
 }
 
 
-def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
-                       ) -> list[Path]:
+def _mark_step(ax: Any, step: float | None) -> None:
+    if step is not None:
+        ax.axvline(float(step), color="r", ls="-.", lw=1, label=f"policy in use ({step:,.0f})")
+
+
+def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLike[str],
+                       policy_step: float | None = None) -> list[Path]:
     """Figs. 4 and 5 from a run's scalars; tolerant of which tags exist.
 
-    Fig. 4 draws the mean, mean minus one sd and minimum episode reward (left axis) and
-    mean and maximum steps per episode (right axis); Fig. 5 the mean, mean + sd, minimum
-    and maximum terminal miss. Curves whose tags are absent are left out; a figure with no
-    curve at all is not written. The x axis is the logged step (environment steps for SB3).
+    Fig. 4 draws the paper's series: mean, standard deviation and minimum episode reward
+    (left axis) and mean and maximum steps per episode (right axis); Fig. 5 the mean,
+    mean + sd, minimum and maximum terminal miss. Curves whose tags are absent are left out;
+    a figure with no curve at all is not written. The x axis is the logged step (environment
+    steps for SB3).
+
+    Args:
+        logdir: a run folder with event files, or a learning-curve CSV.
+        out_dir: where to write.
+        policy_step: env step of the policy in use (the checkpoint evaluated), marked by a
+            vertical line on both figures; None marks nothing.
 
     Returns:
         Paths written.
@@ -303,11 +342,11 @@ def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLik
         fig, ax = plt.subplots(figsize=(8, 4.5))
         if r["mean"]:
             ax.plot(sc[r["mean"]], label="Mean R")
-            if r["sd"]:
-                sd = sc[r["sd"]].reindex(sc[r["mean"]].index).interpolate()
-                ax.plot(sc[r["mean"]] - sd, label="SD R (mean - sd)")
+        if r["sd"]:
+            ax.plot(sc[r["sd"]], label="SD R")
         if r["min"]:
             ax.plot(sc[r["min"]], label="Min R")
+        _mark_step(ax, policy_step)
         ax.set_xlabel("step")
         ax.set_ylabel("episode reward")
         ax.grid(alpha=0.3)
@@ -337,6 +376,7 @@ def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLik
             tag = m[key]
             if tag:
                 ax.plot(sc[tag], label=lab)
+        _mark_step(ax, policy_step)
         ax.set_yscale("log")
         ax.set_xlabel("step")
         ax.set_ylabel("terminal miss (m)")
@@ -349,9 +389,35 @@ def fig4_fig5_learning(logdir: str | os.PathLike[str], out_dir: str | os.PathLik
 
 
 # -- everything --------------------------------------------------------------------------------
+def policy_step_of(results_dir: str | os.PathLike[str]) -> float | None:
+    """The env step at which the evaluated policy was saved: ``num_timesteps`` of the policy
+    named by ``results_dir/policy/provenance.json`` (None when any of it is missing)."""
+    import json
+
+    prov = Path(results_dir) / "policy" / "provenance.json"
+    try:
+        model = json.loads(prov.read_text()).get("model_path")
+    except (OSError, ValueError):
+        return None
+    if not model:
+        return None
+    from hgg.repo import REPO_ROOT
+
+    p = Path(model)
+    if not p.is_absolute() and not p.exists() and REPO_ROOT is not None:
+        p = REPO_ROOT / p  # provenance names files inside the repository relative to it
+    meta = p / "policy.json" if p.is_dir() else p.with_name("policy.json")
+    try:
+        steps = json.loads(meta.read_text()).get("num_timesteps")
+    except (OSError, ValueError):
+        return None
+    return float(steps) if isinstance(steps, (int, float)) else None
+
+
 def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str] | None = None,
                  logdir: str | os.PathLike[str] | None = None, quiet: bool = False,
-                 learning_curves: bool = True) -> list[Path]:
+                 learning_curves: bool = True, policy_step: float | None = None
+                 ) -> list[Path]:
     """Draw every figure the saved results allow.
 
     Args:
@@ -363,6 +429,8 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
             is found.
         quiet: do not print what was skipped.
         learning_curves: ``False`` skips Figs. 4-5 (no learning curves known for the policy).
+        policy_step: env step of the evaluated policy, marked on Figs. 4-5 (default: read
+            with :func:`policy_step_of`).
 
     Returns:
         Paths written.
@@ -398,7 +466,8 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
     else:
         runs = find_event_dirs(logdir if logdir is not None else "runs")
     if runs:
-        got = fig4_fig5_learning(runs[-1], out)
+        step = policy_step if policy_step is not None else policy_step_of(results)
+        got = fig4_fig5_learning(runs[-1], out, step)
         if not got:
             note(f"no reward/length/miss scalars in {runs[-1]}, skipping Figs. 4-5")
         written += got

@@ -24,7 +24,8 @@ Array layout (all float64 unless said):
 * ``C`` (NC + 4 M,) scenario constants, columns ``C_*``, built by
   :func:`scenario_constants`, followed by the M points of a reference profile if any.
 * ``ANOISE`` (N, Kmax, 2) actuator rate noise per guidance step [rad/s] (bank, AoA).
-* ``ONOISE`` (N, Kmax, 9) sensor scale-factor error per guidance step [-].
+* ``ONOISE`` (N, Kmax, 9) sensor scale-factor error per guidance step [-] (per-step noise
+  and any per-episode bias combined, see :func:`hgg.randomisation.sample_sensor_bias`).
 * ``ACC`` (N, NA) per-episode accumulators, columns ``A_*``.
 * ``MET`` (N, NM) terminal metrics, columns ``M_*``, written when an episode ends.
 * ``F`` (ceil(N / W), NF * W) block workspace, rows ``F_*``, from :func:`make_workspace`.

@@ -225,6 +225,9 @@ class Randomisation:
         area_var: reference area is scaled by (1 + U(-v, v)) per episode.
         obs_noise: sensor scale-factor error eps_obs; every guidance step each observation
             element is multiplied by (1 + U(-eps, eps)).
+        obs_bias: per-episode sensor scale-factor bias b; each observation element is
+            multiplied by (1 + U(-b, b)), one factor per element drawn at reset and held for
+            the whole flight (on top of ``obs_noise``). 0 disables it.
         divert_deg: divert size Delta; at ``divert_time_s`` the target longitude and latitude
             are each shifted by U(-Delta, Delta) [deg]. 0 disables the divert.
         divert_time_s: flight time of the divert [s].
@@ -238,6 +241,7 @@ class Randomisation:
     obs_noise: float = 0.0
     divert_deg: float = 0.0
     divert_time_s: float = 0.0
+    obs_bias: float = 0.0
 
     def __post_init__(self) -> None:
         _finite(self)
@@ -246,6 +250,7 @@ class Randomisation:
                 v = getattr(self, f.name)
                 _check(0 <= v < 1, f"Randomisation.{f.name} = {v}: must lie in [0, 1)")
         _check(0 <= self.obs_noise < 1, "Randomisation.obs_noise must lie in [0, 1)")
+        _check(0 <= self.obs_bias < 1, "Randomisation.obs_bias must lie in [0, 1)")
         _check(self.divert_deg >= 0, "Randomisation.divert_deg must be >= 0")
         _check(self.divert_time_s >= 0, "Randomisation.divert_time_s must be >= 0")
 

@@ -29,6 +29,7 @@ __all__ = [
     "sample_actuator_noise",
     "sample_sensor_noise",
     "sample_divert",
+    "sample_sensor_bias",
     "randomisers",
     "Randomiser",
 ]
@@ -50,7 +51,9 @@ class Episode:
         lift_scale, drag_scale, density_scale: model factors (1 + variation) [-].
         gain_bank, gain_aoa: actuator gains, (1 + failure bias) for a failed actuator, else 1.
         act_noise: (steps, 2) bank and AoA rate noise per guidance step [rad/s], or None.
-        obs_noise: (steps, 9) sensor scale-factor error per guidance step [-], or None.
+        obs_noise: (steps, 9) sensor scale-factor error per guidance step [-], or None; each
+            observation element is multiplied by (1 + obs_noise[k]) at guidance step k. A
+            per-episode bias (:func:`sample_sensor_bias`) is folded in here too.
     """
 
     state0: tuple[float, ...]
@@ -229,6 +232,22 @@ def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode
     )
 
 
+def sample_sensor_bias(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Per-episode sensor scale-factor bias: o_hat = o (1 + b), b ~ U(-b_max, b_max, 9) drawn
+    once, held for the whole flight.
+
+    The bias is folded into the per-step factors the kernel already applies, as
+    (1 + b)(1 + e_k) - 1, so the kernel needs no new input and flights without a bias are
+    untouched. It is applied last in :func:`randomisers` so that enabling it leaves every
+    other draw of an episode as it was.
+    """
+    b_max = s.randomisation.obs_bias
+    bias = rng.uniform(-b_max, b_max, size=9)
+    steps = max_guidance_steps(s)
+    noise = np.zeros((steps, 9)) if ep.obs_noise is None else ep.obs_noise
+    return ep.replace(obs_noise=(1.0 + bias) * (1.0 + noise) - 1.0)
+
+
 Randomiser = Callable[[np.random.Generator, Scenario, Episode], Episode]
 
 
@@ -254,6 +273,8 @@ def randomisers(s: Scenario) -> list[Randomiser]:
         out.append(sample_sensor_noise)
     if r.divert_deg > 0:
         out.append(sample_divert)
+    if r.obs_bias > 0:  # last: a new randomiser must not move the draws of the others
+        out.append(sample_sensor_bias)
     return out
 
 

@@ -48,11 +48,14 @@ STUDY_COLUMNS: tuple[str, ...] = (
     # beyond the issue's list: the signed speed error, how the policy was chosen, the run
     "speed_err_signed_mps", "success_lo95", "success_hi95",
     "bar_steps", "bar_wall_s", "run_steps", "run_wall_s",
+    "violation_lo95", "violation_hi95", "cep50_m", "cep90_m", "alt_err_signed_m",
 )
 """Columns of ``study.csv``. ``train_steps`` and ``train_wall_s``: env steps and training
 wall time (checks excluded) up to the chosen policy; ``bar_*``: the same up to the first check
 that cleared the Optim bar (:data:`callbacks.evaluation.OPTIM_BAR`; empty if none did);
-``run_*``: the whole run. ``success_lo95``/``hi95``: Wilson 95 % interval [%]."""
+``run_*``: the whole run. ``success_lo95``/``hi95``, ``violation_lo95``/``hi95``: Wilson
+95 % intervals [%]; ``cep50_m``/``cep90_m``: radii holding 50 % and 90 % of the impacts in the
+target-centred North-East plane; ``*_signed_*``: signed mean errors (the bias)."""
 
 TARGETS: dict[str, str] = {
     "Optim": "success >= 99.9 %, no violations, miss mean <= 47 m and max <= 135 m, "
@@ -112,14 +115,6 @@ def parse_seeds(text: str) -> list[int]:
     if bad:
         raise ValueError(f"--seeds: {bad} outside [0, 900), the training seed range")
     return sorted(seeds)
-
-
-def wilson(successes: float, n: int) -> tuple[float, float]:
-    """Wilson score 95 % interval of a proportion, in per cent (SciPy's ``binomtest``)."""
-    from scipy.stats import binomtest
-
-    ci = binomtest(int(round(successes)), int(n)).proportion_ci(0.95, method="wilson")
-    return 100.0 * float(ci.low), 100.0 * float(ci.high)
 
 
 # -- one job -----------------------------------------------------------------------------------
@@ -218,7 +213,6 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
     rows = []
     for scen, r in stats.iterrows():
         n = int(r["episodes"])
-        lo, hi = wilson(r["success_pct"] / 100.0 * n, n)
         rows.append({
             "config": job.name, "seed": job.seed, "scenario": scen, "episodes": n,
             "success_pct": r["success_pct"], "violation_pct": r["violation_pct"],
@@ -226,10 +220,13 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
             "alt_err_mean_m": r["alt_mean"], "speed_err_mean_mps": r["speed_mean"],
             "train_steps": chosen.get("timesteps"), "train_wall_s": chosen.get("train_wall_s"),
             "speed_err_signed_mps": r["speed_signed_mean"],
-            "success_lo95": lo, "success_hi95": hi,
+            "success_lo95": r["success_lo95"], "success_hi95": r["success_hi95"],
             "bar_steps": None if bar is None else bar["timesteps"],
             "bar_wall_s": None if bar is None else bar["train_wall_s"],
             "run_steps": run_steps, "run_wall_s": run_wall,
+            "violation_lo95": r["violation_lo95"], "violation_hi95": r["violation_hi95"],
+            "cep50_m": r["cep50_m"], "cep90_m": r["cep90_m"],
+            "alt_err_signed_m": r["alt_signed_mean"],
         })
     with atomic_path(jdir / "result.csv") as tmp:
         pd.DataFrame(rows, columns=list(STUDY_COLUMNS)).to_csv(tmp, index=False)
@@ -308,9 +305,10 @@ def _is_done(done: pd.DataFrame, job: Job) -> bool:
 def _write(out: Path, df: pd.DataFrame, configs: Sequence[str]) -> None:
     from hgg.io_utils import atomic_path, atomic_write_text
 
-    df = df.sort_values(["config", "seed"], kind="stable")
+    # rows of older studies may lack the later columns: they stay empty
+    df = df.reindex(columns=list(STUDY_COLUMNS)).sort_values(["config", "seed"], kind="stable")
     with atomic_path(out / "study.csv") as tmp:
-        df[list(STUDY_COLUMNS)].to_csv(tmp, index=False, float_format="%.6g")
+        df.to_csv(tmp, index=False, float_format="%.6g")
     atomic_write_text(out / "README.md", render_page(df, configs))
 
 
@@ -620,8 +618,9 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
         lines += [f"## {cfg}", "", f"Seeds {', '.join(map(str, seeds))}; "
                   f"{int(d['episodes'].min()) if len(d) else 0} episodes per scenario and seed.", ""]
         lines += ["| scenario | paper success / viol. | mean success / viol. | worst seed: "
-                  "success [95 % CI], viol. | mean miss mean / max | worst miss max | "
-                  "mean abs(V err) |", "|---|---|---|---|---|---|---|"]
+                  "success [95 % CI], viol. [95 % CI] | mean miss mean / max | worst miss max "
+                  "| worst CEP50 / CEP90 | mean abs(V err) (signed) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for scen in scen_order:
             g = d[d["scenario"] == scen]
             if not len(g):
@@ -633,9 +632,12 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
                 f"| {scen} | {ptxt} | {g['success_pct'].mean():.2f} / "
                 f"{g['violation_pct'].mean():.2f} | seed {int(w['seed'])}: "
                 f"{w['success_pct']:.2f} [{w['success_lo95']:.2f}, {w['success_hi95']:.2f}], "
-                f"{w['violation_pct']:.2f} | {_fmt(g['miss_mean_m'].mean())} / "
+                f"{w['violation_pct']:.2f} [{_fmt(w['violation_lo95'], 2)}, "
+                f"{_fmt(w['violation_hi95'], 2)}] | {_fmt(g['miss_mean_m'].mean())} / "
                 f"{_fmt(g['miss_max_m'].mean())} | {_fmt(g['miss_max_m'].max())} | "
-                f"{_fmt(g['speed_err_mean_mps'].mean())} |")
+                f"{_fmt(g['cep50_m'].max())} / {_fmt(g['cep90_m'].max())} | "
+                f"{_fmt(g['speed_err_mean_mps'].mean())} "
+                f"({_fmt(g['speed_err_signed_mps'].mean())}) |")
         lines += ["", "Targets (issue 12), against the worst seed:", "",
                   "| target | goal | result |", "|---|---|---|"]
         lines += _target_lines(d)

@@ -6,8 +6,15 @@ Statistics (all with pandas):
   miss distance [m], of |altitude error| [m] and of |speed error| [m/s]; success rate (miss
   < 1 km and |altitude error| < 1 km) and violation rate (any path constraint exceeded at
   any integration step) in per cent. Standard deviations are population values (ddof = 0),
-  so a single-episode scenario has sd 0 as the paper's "Ideal" rows do. The CSV also holds
-  the signed means of the altitude and speed errors (see :mod:`hgg.paper`).
+  so a single-episode scenario has sd 0 as the paper's "Ideal" rows do. Beside them: the
+  episode count n; Wilson 95 % intervals of the success and violation rates and Student-t
+  95 % intervals of the three means (:mod:`hgg.stats`); CEP50 and CEP90 [m], the radii about
+  the target holding 50 % and 90 % of the impacts in the target-centred North-East frame of
+  Fig. 6; and the signed means of the altitude and speed errors, the bias the magnitudes hide
+  (see :mod:`hgg.paper`).
+* **Shortfalls**: a row falls short of the paper's only where the paper's value lies outside
+  our 95 % interval on the worse side (maxima, which have no interval, are compared as
+  printed).
 * **Constraints** (Tables 8 and 11), per scenario: mean and standard deviation of the heating
   rate [kW/m^2], load [m/s^2] and dynamic pressure [Pa] over *all guidance steps of all
   episodes*, pooled exactly from each episode's sums and sums of squares, as the paper's
@@ -37,6 +44,7 @@ import pandas as pd
 from hgg import checks, paper
 from hgg.errors import UsageError
 from hgg.io_utils import PROVENANCE_NAME, atomic_path, atomic_write_text
+from hgg.stats import cep, mean_ci, wilson
 
 __all__ = [
     "accuracy_stats",
@@ -69,6 +77,9 @@ ACC_MD = {
     "speed_mean": "\\|V err\\| μ (m/s)", "speed_sd": "\\|V err\\| σ",
     "speed_max": "\\|V err\\| max",
     "success_pct": "Success %", "violation_pct": "Violation %", "episodes": "n",
+    "success_ci": "Success 95 % CI", "violation_ci": "Violation 95 % CI",
+    "cep50_m": "CEP50 (m)", "cep90_m": "CEP90 (m)",
+    "alt_signed_mean": "Alt err μ signed (m)", "speed_signed_mean": "V err μ signed (m/s)",
 }
 ACC_TEX = {
     "miss_mean": ("Miss (m)", r"$\mu$"), "miss_sd": ("Miss (m)", r"$\sigma$"),
@@ -80,6 +91,10 @@ ACC_TEX = {
     "speed_max": (r"$|V_{err}|$ (m/s)", "Max"),
     "success_pct": ("Success", r"\%"), "violation_pct": ("Violation", r"\%"),
     "episodes": ("$n$", ""),
+    "success_ci": ("Success", r"95\,\% CI"), "violation_ci": ("Violation", r"95\,\% CI"),
+    "cep50_m": ("CEP (m)", "50"), "cep90_m": ("CEP (m)", "90"),
+    "alt_signed_mean": ("Alt Err (m)", r"signed $\mu$"),
+    "speed_signed_mean": (r"$V_{err}$ (m/s)", r"signed $\mu$"),
 }
 CON_MD = {"mean": "μ", "sd": "σ", "max": "Max", "limit": "Limit",
           "peak_mean": "Peak μ", "peak_sd": "Peak σ", "peak_max": "Peak max",
@@ -101,7 +116,11 @@ def accuracy_stats(df: pd.DataFrame) -> pd.DataFrame:
     Returns:
         Index: scenario (order of first appearance); columns
         :data:`hgg.paper.ACCURACY_COLUMNS`, then ``episodes``, ``alt_signed_mean`` [m] and
-        ``speed_signed_mean`` [m/s].
+        ``speed_signed_mean`` [m/s], then :data:`INTERVAL_COLUMNS`: ``success_lo95``,
+        ``success_hi95``, ``violation_lo95``, ``violation_hi95`` (Wilson, per cent),
+        ``miss_mean_lo95`` ... ``speed_mean_hi95`` (Student-t, m and m/s), and ``cep50_m``,
+        ``cep90_m`` [m] (from ``miss_north_m`` and ``miss_east_m``; from ``miss_m`` when a
+        frame lacks them).
     """
     work = pd.DataFrame({
         "scenario": df["scenario"],
@@ -124,7 +143,35 @@ def accuracy_stats(df: pd.DataFrame) -> pd.DataFrame:
     out["episodes"] = g.size().astype(np.int64)
     out["alt_signed_mean"] = g["alt_s"].mean()
     out["speed_signed_mean"] = g["speed_s"].mean()
+    if "miss_north_m" in df.columns and "miss_east_m" in df.columns:
+        work["north"] = df["miss_north_m"].astype(float)
+        work["east"] = df["miss_east_m"].astype(float)
+    else:  # an older frame: the miss distance is the radius in that frame
+        work["north"], work["east"] = work["miss"], 0.0
+    extra: dict[str, dict[str, float]] = {}
+    for name, d in work.groupby("scenario", sort=False):
+        n = len(d)
+        row: dict[str, float] = {}
+        for key in ("success", "violation"):
+            k = float((d[key] > 0).sum())
+            row[f"{key}_lo95"], row[f"{key}_hi95"] = wilson(k, n)
+        for key in ("miss", "alt", "speed"):
+            row[f"{key}_mean_lo95"], row[f"{key}_mean_hi95"] = mean_ci(d[key].to_numpy())
+        row["cep50_m"] = cep(d["north"], d["east"], 0.5)
+        row["cep90_m"] = cep(d["north"], d["east"], 0.9)
+        extra[name] = row
+    ext = pd.DataFrame.from_dict(extra, orient="index")
+    for c in INTERVAL_COLUMNS:
+        out[c] = ext[c]
     return out
+
+
+INTERVAL_COLUMNS: tuple[str, ...] = (
+    "success_lo95", "success_hi95", "violation_lo95", "violation_hi95",
+    "miss_mean_lo95", "miss_mean_hi95", "alt_mean_lo95", "alt_mean_hi95",
+    "speed_mean_lo95", "speed_mean_hi95", "cep50_m", "cep90_m",
+)
+"""Columns :func:`accuracy_stats` adds after the paper's: 95 % bounds and CEPs."""
 
 
 def constraint_stats(
@@ -217,11 +264,16 @@ def shortfalls(ours: pd.DataFrame, published: pd.DataFrame,
                                          "miss_max", "alt_mean", "speed_mean")) -> pd.DataFrame:
     """Every (scenario, metric) where our row is worse than the paper's, and by how much.
 
-    Worse means a lower success rate or a higher value of any other metric. Scenarios
-    missing from either table are skipped.
+    Worse means a lower success rate or a higher value of any other metric. Where ``ours``
+    has a 95 % interval for the metric (:func:`_interval_of`: the rates and the means), a
+    gap is called only when the paper's value lies outside it on the worse side, so that a
+    difference the episode count cannot resolve is not reported. Maxima have no interval and
+    are compared as printed (our value rounded as the paper prints it). Scenarios missing
+    from either table are skipped.
 
     Returns:
-        Columns ``scenario, metric, ours, paper, difference`` (ours - paper) and ``ratio``.
+        Columns ``scenario, metric, ours, paper, difference`` (ours - paper), ``ratio``,
+        ``ours_lo95`` and ``ours_hi95`` (nan where there is no interval).
     """
     out = []
     for s in ours.index:
@@ -229,14 +281,28 @@ def shortfalls(ours: pd.DataFrame, published: pd.DataFrame,
             continue
         for c in columns:
             a, b = float(ours.at[s, c]), float(published.at[s, c])
-            # compare as printed: our value rounded the way the paper's table prints it
-            ra = float(_num(a, c, _decimals_like(b, c)))
-            worse = ra < b if c == "success_pct" else ra > b
+            lo, hi = _interval_of(ours, s, c)
+            if math.isfinite(lo) and math.isfinite(hi):
+                worse = b > hi if c == "success_pct" else b < lo
+            else:
+                # compare as printed: our value rounded the way the paper's table prints it
+                ra = float(_num(a, c, _decimals_like(b, c)))
+                worse = ra < b if c == "success_pct" else ra > b
             if worse:
                 out.append({"scenario": s, "metric": c, "ours": a, "paper": b,
-                            "difference": a - b, "ratio": a / b if b else math.inf})
+                            "difference": a - b, "ratio": a / b if b else math.inf,
+                            "ours_lo95": lo, "ours_hi95": hi})
     return pd.DataFrame(out, columns=["scenario", "metric", "ours", "paper", "difference",
-                                      "ratio"])
+                                      "ratio", "ours_lo95", "ours_hi95"])
+
+
+def _interval_of(table: pd.DataFrame, scenario: Any, metric: str) -> tuple[float, float]:
+    """Our 95 % interval of a metric (nan, nan when the table has none for it)."""
+    stem = metric[:-4] if metric.endswith("_pct") else metric
+    lo_c, hi_c = f"{stem}_lo95", f"{stem}_hi95"
+    if lo_c in table.columns and hi_c in table.columns:
+        return float(table.at[scenario, lo_c]), float(table.at[scenario, hi_c])
+    return math.nan, math.nan
 
 
 # -- formatting and writers --------------------------------------------------------------------
@@ -273,11 +339,28 @@ def _display(df: pd.DataFrame, rename: Mapping[str, Any], index_names: Sequence[
     """Numbers as the paper prints them, index as columns, column labels renamed."""
     keys = [k[0] if isinstance(k, tuple) else k for k in df.index]
     body = pd.DataFrame(index=df.index)
+    cols = []
     for c in df.columns:
+        stem = c[:-5] if c.endswith(("_lo95", "_hi95")) else None
+        if stem is not None and f"{stem}_lo95" in df.columns and f"{stem}_hi95" in df.columns:
+            # a (lo, hi) pair prints as one "[lo, hi]" cell where its low column stood
+            if c.endswith("_lo95"):
+                body[f"{stem}_ci"] = [_ci(a, b) for a, b in
+                                      zip(df[f"{stem}_lo95"], df[f"{stem}_hi95"], strict=True)]
+                cols.append(f"{stem}_ci")
+            continue
         body[c] = [_num(v, c, _ROW_DECIMALS.get(k)) for v, k in zip(df[c], keys, strict=True)]
-    body = body.reset_index()
-    body.columns = list(index_names) + [rename.get(c, c) for c in df.columns]
+        cols.append(c)
+    body = body[cols].reset_index()
+    body.columns = list(index_names) + [rename.get(c, c) for c in cols]
     return body
+
+
+def _ci(lo: Any, hi: Any) -> str:
+    """A per-cent interval as printed: ``[99.13, 99.41]``; a dash when there is none."""
+    if lo is None or hi is None or not (math.isfinite(float(lo)) and math.isfinite(float(hi))):
+        return "–"
+    return f"[{float(lo):.2f}, {float(hi):.2f}]"
 
 
 def _tex_escape(s: str) -> str:
@@ -332,20 +415,38 @@ def write_table(
     atomic_write_text(paths[1], disp.to_markdown(index=False, disable_numparse=True) + "\n")
     tex_cols = None
     if tex_rename is not None:
-        tex_cols = [(n, "") for n in index_names] + [tex_rename.get(c, (c, "")) for c in
-                                                      table.columns]
+        tex_cols = [(n, "") for n in index_names] + [
+            tex_rename.get(c, (c, "")) for c in _display_columns(table.columns)]
     atomic_write_text(paths[2], _to_latex(disp, tex_cols, caption))
     return paths
 
 
+def _display_columns(columns: Sequence[str]) -> list[str]:
+    """The columns :func:`_display` prints: each ``*_lo95``/``*_hi95`` pair becomes ``*_ci``."""
+    out = []
+    for c in columns:
+        if c.endswith("_hi95") and f"{c[:-5]}_lo95" in columns:
+            continue
+        if c.endswith("_lo95") and f"{c[:-5]}_hi95" in columns:
+            out.append(f"{c[:-5]}_ci")
+        else:
+            out.append(c)
+    return out
+
+
+# Every accuracy table shows n, the rates' 95 % intervals, the CEPs and the signed means
+# (the paper's rows have none of these to show: dashes).
+_ACC_KEEP = list(paper.ACCURACY_COLUMNS) + [
+    "success_lo95", "success_hi95", "violation_lo95", "violation_hi95", "cep50_m", "cep90_m",
+    "alt_signed_mean", "speed_signed_mean", "episodes"]
+
+
 def accuracy_markdown(df: pd.DataFrame) -> str:
     """A quick Markdown accuracy table of a per-episode frame (printed by ``hgg eval``)."""
-    acc = accuracy_stats(df)[list(paper.ACCURACY_COLUMNS) + ["episodes"]]
+    acc = accuracy_stats(df)[_ACC_KEEP]
     return _display(acc, ACC_MD, ["Case"]).to_markdown(index=False, disable_numparse=True)
 
 
-# Every table shows its episode count n (the paper's rows have none to show).
-_ACC_KEEP = list(paper.ACCURACY_COLUMNS) + ["episodes"]
 _CON_KEEP = ["mean", "sd", "max", "limit", "episodes"]
 _PEAK_KEEP = ["peak_mean", "peak_sd", "peak_max", "limit", "over_limit_pct", "episodes"]
 
@@ -586,7 +687,10 @@ def _shortfall_lines(sf: pd.DataFrame) -> list[str]:
             ratio = "" if r.metric.endswith("_pct") or not math.isfinite(r.ratio) \
                 else f", x{r.ratio:.1f}"
             diff = _num(r.difference, r.metric)
-            parts.append(f"{name} {_num(r.ours, r.metric)} vs {_num(r.paper, r.metric)} "
+            lo, hi = getattr(r, "ours_lo95", math.nan), getattr(r, "ours_hi95", math.nan)
+            ci = f" [{_num(lo, r.metric)}, {_num(hi, r.metric)}]" \
+                if math.isfinite(lo) and math.isfinite(hi) else ""
+            parts.append(f"{name} {_num(r.ours, r.metric)}{ci} vs {_num(r.paper, r.metric)} "
                          f"({'+' if r.difference > 0 else ''}{diff}{ratio})")
         lines.append(f"- **{s}**: " + "; ".join(parts))
     return lines
@@ -641,7 +745,14 @@ def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str
         "",
         "Generated by `hgg tables` from the saved per-episode results; do not edit by hand.",
         "Our rows (\"hgg\") are beside the paper's published rows (Gaudet et al. 2020).",
-        "Standard deviations are population values; altitude and speed errors are magnitudes.",
+        "Standard deviations are population values; altitude and speed errors are magnitudes, "
+        "and their signed means (the bias) are given beside them. n is the number of "
+        "episodes; the success and violation rates carry Wilson 95 % intervals; CEP50 and "
+        "CEP90 are the radii about the target holding 50 % and 90 % of the impacts, in the "
+        "target-centred North-East frame of Fig. 6.",
+        "A shortfall is listed only where the paper's value lies outside our 95 % interval "
+        "(Wilson for the rates, Student-t for the means, shown in brackets); maxima have no "
+        "interval and are compared as printed.",
         "Constraint statistics are over all guidance steps of all episodes (the paper's "
         "Table 8 method); \"Max\" is the largest peak over every integration step.",
         "",

@@ -443,7 +443,11 @@ def train(
     rollout = cfg.n_envs * int(cfg.algo_kwargs.get("n_steps", 128))
     freq = checkpoint_freq or max(total // 20, 10 * rollout)
     ckpt_cb = RunCheckpointCallback(save_freq=max(freq, rollout), save_path=str(run_dir / "checkpoints"))
-    cbs = _instantiate_callbacks(cfg, run_dir) + list(extra_callbacks or []) + [ckpt_cb]
+    cbs = _instantiate_callbacks(cfg, run_dir) + list(extra_callbacks or [])
+    from callbacks.dashboard import DashboardCallback
+
+    # After the others, so it sees each check once done (its Fig. 6 image, miss margins).
+    cbs += [DashboardCallback(list(cbs)), ckpt_cb]
     if progress:
         cbs.append(ProgressCallback(total_timesteps=-(-total // rollout) * rollout))
     remaining = max(0, total - int(model.num_timesteps))

@@ -117,3 +117,66 @@ def test_the_shipped_policy_carries_its_learning_curves():
     assert found is not None and found.name == figures.LEARNING_CURVES
     sc = figures.read_scalars(found)
     assert sc["episode/return_mean"].index.max() > 3_000_000  # the whole run, past the kept check
+
+
+def _capture(monkeypatch):
+    """Keep the figures that would be saved, to look at what they draw."""
+    got = {}
+
+    def keep(fig, stem):
+        got[stem.name] = fig
+        return [stem.with_suffix(".png")]
+
+    monkeypatch.setattr(figures, "_save", keep)
+    return got
+
+
+def _labels(fig):
+    out = []
+    for ax in fig.axes:
+        out += [line.get_label() for line in ax.get_lines()]
+    return out
+
+
+def test_fig4_draws_the_papers_series_and_marks_the_policy_step(tmp_path, monkeypatch):
+    run = tmp_path / "runs" / "ppo_1"
+    _event_file(run, ["episode/return_mean", "episode/return_std", "episode/return_min",
+                      "episode/length_mean", "episode/length_max", "episode/miss_m_mean",
+                      "episode/miss_m_max"])
+    got = _capture(monkeypatch)
+    figures.fig4_fig5_learning(run, tmp_path / "out", policy_step=15000)
+    fig4 = _labels(got["fig4_reward"])
+    for lab in ("Mean R", "SD R", "Min R", "Mean steps", "Max steps"):
+        assert lab in fig4, fig4
+    mark = "policy in use (15,000)"
+    assert mark in fig4 and mark in _labels(got["fig5_miss"])
+    sd_line = next(ln for ln in got["fig4_reward"].axes[0].get_lines() if ln.get_label() == "SD R")
+    assert np.allclose(sd_line.get_ydata(), 100.0 + np.arange(0, 50000, 5000) / 1000.0)
+    figures.fig4_fig5_learning(run, tmp_path / "out")  # no step: no mark
+    assert not [s for s in _labels(got["fig4_reward"]) if s.startswith("policy in use")]
+
+
+def test_fig6_histograms_are_signed_with_cep_circles(monkeypatch):
+    df = synthetic_episodes()
+    df["alt_err_m"] = df["alt_err_m"] - 200.0  # a bias the figure must show
+    fig = figures.fig6_figure(df)
+    scatter, alt, spd = fig.axes[:3]
+    lo, hi = alt.get_xlim()
+    assert lo < -400 and hi > 0  # negative errors are drawn as negative
+    assert "signed" in alt.get_xlabel() and "signed" in spd.get_xlabel()
+    assert any(s.startswith("mean -19") or s.startswith("mean -20") for s in _labels(fig))
+    ceps = [s for s in _labels(fig) if s.startswith("CEP")]
+    assert [s[:5] for s in ceps] == ["CEP50", "CEP90"]
+
+
+def test_policy_step_read_from_the_results_provenance(tmp_path):
+    import json
+
+    model = tmp_path / "model"
+    model.mkdir()
+    (model / "policy.json").write_text(json.dumps({"num_timesteps": 1507328}))
+    (tmp_path / "res" / "policy").mkdir(parents=True)
+    (tmp_path / "res" / "policy" / "provenance.json").write_text(
+        json.dumps({"model_path": str(model)}))
+    assert figures.policy_step_of(tmp_path / "res") == 1507328
+    assert figures.policy_step_of(tmp_path / "nothing") is None

@@ -17,7 +17,8 @@ from hgg.scenarios import (
     VALIDATION_SEED,
     get_scenario,
 )
-from hgg.study import STUDY_COLUMNS, parse_seeds, render_page, wilson
+from hgg.stats import wilson
+from hgg.study import STUDY_COLUMNS, parse_seeds, render_page
 
 ENV = "hgg/HypersonicGlide-v0"
 

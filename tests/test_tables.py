@@ -180,3 +180,54 @@ def test_page_and_cli(tmp_path):
     assert "No LQR results" in text
     assert "Optim-E" in text  # the policy's extra rows are listed
     assert cli_main(["tables", "--results", str(tmp_path / "empty")]) == 2
+
+
+def test_accuracy_intervals_and_cep():
+    from hgg.stats import mean_ci, wilson
+
+    df, _ = synthetic_episodes(["Optim"], 40, seed=5)
+    df.loc[:9, "success"] = False  # 30 of 40
+    df.loc[:3, "violation"] = True
+    acc = tables.accuracy_stats(df).loc["Optim"]
+    k_s, k_v = int(df.success.sum()), int(df.violation.sum())
+    assert (acc.success_lo95, acc.success_hi95) == pytest.approx(wilson(k_s, 40))
+    assert (acc.violation_lo95, acc.violation_hi95) == pytest.approx(wilson(k_v, 40))
+    assert acc.success_lo95 < acc.success_pct < acc.success_hi95
+    assert (acc.miss_mean_lo95, acc.miss_mean_hi95) == pytest.approx(mean_ci(df.miss_m))
+    r = np.hypot(df.miss_north_m, df.miss_east_m)
+    assert acc.cep50_m == pytest.approx(np.median(r))
+    assert acc.cep90_m == pytest.approx(np.quantile(r, 0.9))
+    # an older frame without the North-East offsets: CEP from the miss distance
+    old = df.drop(columns=["miss_north_m", "miss_east_m"])
+    assert tables.accuracy_stats(old).loc["Optim"].cep50_m == pytest.approx(df.miss_m.median())
+
+
+def test_shortfall_only_where_the_paper_lies_outside_our_interval():
+    ours = paper.accuracy_frame(paper.TABLE7).loc[["PV=10", "Optim"]].copy()
+    ours["success_pct"] = [99.22, 100.0]
+    ours["success_lo95"], ours["success_hi95"] = [98.95, 99.92], [99.43, 100.0]
+    ours["miss_mean_lo95"], ours["miss_mean_hi95"] = [60.0, 46.0], [80.0, 49.0]
+    ours.loc["PV=10", "miss_mean"], ours.loc["Optim", "miss_mean"] = 70.0, 47.5
+    sf = tables.shortfalls(ours, paper.accuracy_frame(paper.TABLE7),
+                           columns=("success_pct", "miss_mean"))
+    # PV=10: paper 99.90 % above our [98.95, 99.43]: a gap; its miss 74 lies inside [60, 80]
+    # Optim: 47.5 m vs 47 would be "worse" as printed, but 47 lies inside [46, 49]
+    assert sf[["scenario", "metric"]].values.tolist() == [["PV=10", "success_pct"]]
+    assert sf.ours_hi95.iloc[0] == 99.43
+    lines = tables._shortfall_lines(sf)
+    assert "99.22 [98.95, 99.43] vs 99.90" in lines[0]
+
+
+def test_tables_print_n_intervals_and_cep(tmp_path):
+    df, _ = synthetic_episodes(["Optim", "PV=10"], 6)
+    tables.write_run_tables(df, tmp_path, "policy")
+    md = (tmp_path / "table7.md").read_text()
+    for head in ("| n", "Success 95 % CI", "Violation 95 % CI", "CEP50 (m)", "CEP90 (m)",
+                 "Alt err μ signed (m)", "V err μ signed (m/s)"):
+        assert head in md, head
+    acc = tables.accuracy_stats(df)
+    lo, hi = acc.at["Optim", "success_lo95"], acc.at["Optim", "success_hi95"]
+    assert f"[{lo:.2f}, {hi:.2f}]" in md
+    csv = pd.read_csv(tmp_path / "table7.csv")
+    assert {"success_lo95", "success_hi95", "cep90_m", "episodes"} <= set(csv.columns)
+    assert "CEP" in (tmp_path / "table7.tex").read_text()

@@ -77,8 +77,8 @@ def test_tensorboard_has_the_episode_and_servo_scalars(smoke_run) -> None:
     tags = set(acc.Tags()["scalars"])
     for tag in ("episode/miss_m_mean", "episode/miss_m_max", "episode/alt_err_m_std",
                 "episode/speed_err_mps_mean", "episode/success_rate", "episode/violation_load_rate",
-                "episode/peak_heating_w_m2_max", "episode/length_mean", "optim/learning_rate",
-                "optim/clip_range", "optim/approx_kl", "eval/success_rate"):
+                "episode/peak_heating_w_m2_max", "episode/length_mean", "train/learning_rate",
+                "train/clip_range", "train/approx_kl", "eval/success_rate"):
         assert tag in tags, tag
 
 
@@ -294,3 +294,30 @@ def test_resume_with_new_settings_and_chosen_checkpoint(tmp_path) -> None:
     bad = _small_config(tmp_path / "bad", n_envs=4, batch_size=64)
     with pytest.raises(ValueError, match="n_envs"):
         train(bad, resume=run, progress=False)
+
+
+def test_run_writes_the_mission_dashboard(smoke_run) -> None:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from tensorboard.plugins.custom_scalar import layout_pb2, metadata
+
+    from callbacks.dashboard import layout
+
+    files = sorted(Path(smoke_run["run_dir"], "tb").rglob("events.out.tfevents.*"))
+    acc = EventAccumulator(str(files[0].parent), size_guidance={"images": 0, "tensors": 0})
+    acc.Reload()
+    raw = acc.PluginTagToContent(metadata.PLUGIN_NAME)
+    lay = layout_pb2.Layout()
+    lay.ParseFromString(acc.Tensors(next(iter(raw)))[0].tensor_proto.string_val[0])
+    assert [c.title for c in lay.category] == ["Mission", "Optimisation"]
+    assert {ch.title for ch in lay.category[0].chart} == set(layout()["Mission"])
+    tags = set(acc.Tags()["scalars"])
+    # what the margin and limit charts need is logged; the duplicate KL/clip/rate tags are gone
+    for tag in ("episode/miss_m_lo", "episode/miss_m_hi", "eval/miss_lo_m", "eval/miss_hi_m",
+                "limit/heating_w_m2", "servo/kl_target", "episode/return_std",
+                "episode/return_min", "episode/length_max", "train/explained_variance"):
+        assert tag in tags, tag
+    for dup in ("optim/approx_kl", "servo/kl", "optim/clip_range", "servo/clip_range",
+                "optim/learning_rate", "servo/learning_rate"):
+        assert dup not in tags, dup
+    # a Fig. 6 image at each check (at 1024 and 2048 steps; a test resuming the run adds more)
+    assert {1024, 2048} <= {e.step for e in acc.Images("eval/fig6_accuracy")}

@@ -25,6 +25,7 @@ __all__ = [
     "ActuatorNoise",
     "SensorNoise",
     "Divert",
+    "SensorBias",
     "WRAPPER_FOR",
 ]
 
@@ -92,6 +93,12 @@ class Divert(EpisodeRandomiser):
     sample = staticmethod(rnd.sample_divert)
 
 
+class SensorBias(EpisodeRandomiser):
+    """Sensor scale-factor bias: o (1 + b), one b ~ U(-b_max, b_max) per element per episode."""
+
+    sample = staticmethod(rnd.sample_sensor_bias)
+
+
 WRAPPER_FOR: dict[Any, type[EpisodeRandomiser]] = {
     rnd.sample_initial_conditions: InitialConditionVariation,
     rnd.sample_aero_density: AeroDensityVariation,
@@ -100,5 +107,6 @@ WRAPPER_FOR: dict[Any, type[EpisodeRandomiser]] = {
     rnd.sample_actuator_noise: ActuatorNoise,
     rnd.sample_sensor_noise: SensorNoise,
     rnd.sample_divert: Divert,
+    rnd.sample_sensor_bias: SensorBias,
 }
 """The wrapper class of each sampling function."""

@@ -80,7 +80,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="comma-separated scenario names (default: all Table 7 rows)")
     add_common_arguments(p, 1000)
     p.add_argument("--controller", default="policy",
-                   help="policy, lqr, module:factory, or bench (a timing stand-in for --benchmark)")
+                   help="policy, lqr, npc, module:factory, or bench (a timing stand-in for "
+                   "--benchmark)")
     p.add_argument("--model", default=None,
                    help="policy file (default: the shipped policy); the LQR's reference")
     p.add_argument("--out", default=None, help="results folder (episodes.csv, tables)")
@@ -122,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
             atomic_write_json(Path(args.out) / "bench.json", provenance(**res))
         return 0
     controller = build_checked(spec)
-    label = "lqr" if spec.kind == "lqr" else "policy"
+    label = spec.kind if spec.kind in ("lqr", "npc") else "policy"
     df = evaluate_to_dir(
         controller, spec, scenarios, args.episodes, args.seed, args.out,
         trajectory=trajectory, label=label, tables=True, **eval_kwargs(args),

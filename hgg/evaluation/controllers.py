@@ -21,6 +21,8 @@ BENCH_KIND = "hgg.evaluation.benchmark:BenchPolicy"
 """The factory behind ``--controller bench``."""
 LQR_MISSIONS = ("lat0", "lat30", "nearest")
 """Reference names :func:`hgg.lqr.tracker.make_lqr_controller` takes besides a file."""
+NPC_VARIANTS = ("filters", "no-filters")
+"""``--model`` values of the NPC (:func:`hgg.npc.make_npc_controller`)."""
 
 
 class ModelMismatchError(ValueError):
@@ -33,7 +35,8 @@ class ControllerSpec:
 
     Attributes:
         kind: ``"policy"`` (:func:`hgg.policy_io.load_policy`), ``"lqr"``
-            (:func:`hgg.lqr.tracker.make_lqr_controller`) or ``"module:callable"``, a
+            (:func:`hgg.lqr.tracker.make_lqr_controller`), ``"npc"``
+            (:func:`hgg.npc.make_npc_controller`, ``path`` its variant) or ``"module:callable"``, a
             factory called with ``path`` (or no argument when ``path`` is None).
         path: the model file for a policy, the reference for the LQR, the factory's argument.
     """
@@ -61,11 +64,16 @@ def build_controller(kind: str = "policy", path: str | None = None) -> Any:
         from hgg.lqr.tracker import make_lqr_controller
 
         return make_lqr_controller(path)
+    if kind == "npc":
+        from hgg.npc import make_npc_controller
+
+        return make_npc_controller(path)
     if ":" in kind:
         mod_name, _, attr = kind.partition(":")
         factory = getattr(importlib.import_module(mod_name), attr)
         return factory() if path is None else factory(path)
-    raise ValueError(f"unknown controller kind {kind!r}; use 'policy', 'lqr' or 'module:factory'")
+    raise ValueError(f"unknown controller kind {kind!r}; use 'policy', 'lqr', 'npc' or "
+                     "'module:factory'")
 
 
 def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
@@ -99,9 +107,14 @@ def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
                     f"{path}: no such LQR reference; give a reference .npz written by "
                     f"`hgg reference` or one of {', '.join(LQR_MISSIONS)}")
         return ControllerSpec(kind, path)
+    if kind == "npc":
+        if path is not None and path not in NPC_VARIANTS:
+            raise ModelRefusedError(f"--model {path}: the NPC takes no model file; give one of "
+                                    f"{', '.join(NPC_VARIANTS)} or nothing")
+        return ControllerSpec(kind, path)
     mod_name, sep, attr = kind.partition(":")
     if not sep or not mod_name or not attr:
-        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, bench or "
+        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, npc, bench or "
                          "module:factory")
     try:
         module = importlib.import_module(mod_name)

@@ -377,8 +377,8 @@ class LQRController:
         """The navigation state (N, 8), paper order, with the scenario's sensor noise."""
         sim = env.sim
         x = sim.X[:, PAPER_ORDER].copy()
-        eps = env.scenario.randomisation.obs_noise
-        if eps > 0:
+        r = env.scenario.randomisation
+        if r.obs_noise > 0 or r.obs_bias > 0:  # ONOISE holds both (hgg.randomisation)
             k = np.minimum(sim.K, sim.ONOISE.shape[1] - 1)
             e = sim.ONOISE[np.arange(sim.n), k, :8]
             x[:, 0] = self._re + (x[:, 0] - self._re) * (1.0 + e[:, 0])  # altitude, not R
