@@ -590,6 +590,38 @@ def comparison_lines(df: pd.DataFrame, order: Sequence[str]) -> list[str]:
     return lines
 
 
+def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
+    """Rank recipes by the training scenario's checks and the validation conditions only.
+
+    Per recipe: the share of seeds whose run reached the Optim bar at a check (the selection
+    rule then keeps a check at the bar, :func:`callbacks.evaluation.selection_key`), then the
+    worst seed's worst validation success, then the mean validation success. No Table 6
+    row enters. Returns one row per recipe, best first.
+    """
+    from hgg.scenarios import VALIDATION_SCENARIOS
+
+    rows = []
+    for cfg in order:
+        d = df[df["config"] == cfg]
+        o = d[d["scenario"] == "Optim"]
+        v = d[d["scenario"].isin(VALIDATION_SCENARIOS)]
+        if not len(o) or not len(v):
+            continue
+        worst = v.groupby("seed")["success_pct"].min()
+        rows.append({
+            "recipe": cfg, "seeds": int(o["seed"].nunique()),
+            "seeds_at_bar": int(o["bar_steps"].notna().sum()),
+            "worst_validation_pct": float(worst.min()),
+            "mean_validation_pct": float(v["success_pct"].mean()),
+        })
+    out = pd.DataFrame(rows)
+    if not len(out):
+        return out
+    out["share_at_bar"] = out["seeds_at_bar"] / out["seeds"]
+    return out.sort_values(["share_at_bar", "worst_validation_pct", "mean_validation_pct"],
+                           ascending=False, kind="stable").reset_index(drop=True)
+
+
 def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
     """The study's Markdown page: per config, mean and worst seed per scenario, targets, rows."""
     from hgg.paper import TABLE7
@@ -612,6 +644,17 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
                   "chosen between by the validation column; the Table 7 columns were flown "
                   "afterwards and only report.", ""]
         lines += comparison_lines(df, order) + [""]
+        choice = recipe_choice(df, order)
+        if len(choice):
+            lines += ["### Recipe choice, by the checks and the validation conditions only", "",
+                      "| rank | recipe | seeds whose run reached the Optim bar | worst seed's "
+                      "worst validation success | mean validation success |",
+                      "|---|---|---|---|---|"]
+            for k, r in choice.iterrows():
+                lines.append(f"| {k + 1} | {r['recipe']} | {r['seeds_at_bar']} of {r['seeds']} "
+                             f"| {r['worst_validation_pct']:.2f} % | "
+                             f"{r['mean_validation_pct']:.2f} % |")
+            lines.append("")
     for cfg in order:
         d = df[df["config"] == cfg]
         seeds = sorted(int(s) for s in d["seed"].unique())

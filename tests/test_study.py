@@ -207,3 +207,26 @@ def test_render_page_names_the_gap_and_the_seeds() -> None:
     assert "Optim mean abs(V err) | <= 44 m/s | **not met** on 2 of 2 seeds" in page
     assert "seed 1: never reached" in page
     assert "| Optim success | >= 99.9 % | met (worst seed 100.00 %) |" in page
+
+
+def test_recipe_choice_uses_the_bar_and_validation_only() -> None:
+    from hgg.study import recipe_choice
+
+    rows = []
+    # recipe a: both seeds reach the bar, worst validation 99.5; b: better validation, one
+    # seed never reaches the bar; c: both at the bar, worst validation 99.0. Short (a test
+    # row) is best for c and must not matter.
+    spec = {"a": [(1e6, 99.5, 80.0), (1e6, 100.0, 80.0)],
+            "b": [(1e6, 100.0, 90.0), (float("nan"), 100.0, 90.0)],
+            "c": [(1e6, 99.0, 100.0), (2e6, 100.0, 100.0)]}
+    for cfg, seeds in spec.items():
+        for seed, (bar, val, short) in enumerate(seeds):
+            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
+                                                        "bar_steps": bar}
+            rows.append(base | {"scenario": "Optim", "success_pct": 100.0})
+            rows.append(base | {"scenario": "Short", "success_pct": short})
+            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
+            rows.append(base | {"scenario": "Val-Range7000", "success_pct": 100.0})
+    got = recipe_choice(pd.DataFrame(rows), ["a", "b", "c"])
+    assert got["recipe"].tolist() == ["a", "c", "b"]
+    assert got.loc[0, "worst_validation_pct"] == 99.5 and got.loc[2, "seeds_at_bar"] == 1
