@@ -6,7 +6,10 @@
    ``provenance.json``).
 2. When the LQR controller is importable (and ``--no-lqr`` is not given), the LQR on
    :data:`hgg.scenarios.LQR_SCENARIOS` into ``OUT/lqr``.
-3. Tables 7, 8 (10, 11) into ``OUT/tables``, figures into ``OUT/figures``, and the results
+3. Unless ``--no-npc`` is given, the numerical predictor-corrector (:mod:`hgg.npc`) on the
+   same scenarios as the policy, ``--npc-episodes`` each (default 1000: the NPC costs about
+   0.1 s of CPU per episode), into ``OUT/npc`` (comparison tables: ``docs/npc.md``).
+4. Tables 7, 8 (10, 11) into ``OUT/tables``, figures into ``OUT/figures``, and the results
    page when ``--page`` is given.
 
 Everything is checked first (arguments, output places, both models), and ``OUT`` is built
@@ -40,6 +43,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--page", default=None, help="write the results page here (docs/results.md)")
     p.add_argument("--no-lqr", action="store_true", help="skip the LQR benchmark")
     p.add_argument("--reference", default=None, help="LQR reference trajectory file")
+    p.add_argument("--no-npc", action="store_true", help="skip the NPC baseline (hgg.npc)")
+    p.add_argument("--npc-episodes", type=int, default=1000,
+                   help="episodes per scenario for the NPC (at most --episodes)")
     p.add_argument("--logdir", default=None,
                    help="learning curves for Figs. 4-5: a CSV or TensorBoard run (default: the "
                         "model's own, see hgg.figures.learning_log_for); 'none' skips them")
@@ -62,8 +68,13 @@ def run(args: argparse.Namespace) -> int:
     why = None if args.no_lqr else evaluate_lqr.lqr_available()
     if not args.no_lqr and why is None:
         lqr_spec = check_controller_choice("lqr", args.reference)
+    npc_spec = None if args.no_npc else check_controller_choice("npc", None)
+    npc_n = min(args.npc_episodes, args.episodes)
+    if npc_spec is not None:
+        checks.int_range("--npc-episodes", args.npc_episodes, 1)
     ctrl = evcli.build_checked(spec)
     lqr_ctrl = evcli.build_checked(lqr_spec) if lqr_spec is not None else None
+    npc_ctrl = evcli.build_checked(npc_spec) if npc_spec is not None else None
     if why is not None:
         print(f"hgg eval-all: LQR not available ({why}); Tables 10-11 skipped", file=sys.stderr)
 
@@ -87,6 +98,9 @@ def run(args: argparse.Namespace) -> int:
             evaluate_to_dir(lqr_ctrl, lqr_spec, list(LQR_SCENARIOS), args.episodes, args.seed,
                             folder.path / "lqr", trajectory="Optim-E", label="lqr",
                             staged=False, **kw)
+        if npc_ctrl is not None:
+            evaluate_to_dir(npc_ctrl, npc_spec, scen, npc_n, args.seed, folder.path / "npc",
+                            trajectory=None, label="npc", staged=False, **kw)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
         folder.commit(provenance(label="eval-all", episodes_per_scenario=args.episodes,

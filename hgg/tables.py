@@ -475,7 +475,7 @@ def write_run_tables(df: pd.DataFrame, out_dir: str | os.PathLike[str],
     """
     out = Path(out_dir)
     t_acc, t_con = ("table10", "table11") if label == "lqr" else ("table7", "table8")
-    name = "LQR" if label == "lqr" else "meta-RL"
+    name = {"lqr": "LQR", "npc": "NPC"}.get(label, "meta-RL")
     acc = accuracy_stats(df)
     cmp_acc = compare({"hgg": acc, "paper": _paper_accuracy(label)}, order=list(acc.index),
                       columns=_ACC_KEEP)
@@ -599,6 +599,20 @@ def _read(results: Path, label: str) -> pd.DataFrame | None:
     return df
 
 
+def _npc_acc(npc: pd.DataFrame | None, rows: Sequence[str]) -> dict[str, pd.DataFrame]:
+    """``{"hgg NPC": accuracy rows}`` of the NPC baseline's scenarios among ``rows``."""
+    d = None if npc is None else npc[npc["scenario"].isin(rows)]
+    return {} if d is None or d.empty else {"hgg NPC": accuracy_stats(d)}
+
+
+def _npc_con(npc: pd.DataFrame | None, scen: str, full: bool = False) -> dict[str, pd.DataFrame]:
+    """``{"hgg NPC": constraint statistics}`` of the NPC baseline on ``scen``, if flown."""
+    if npc is None or scen not in set(npc["scenario"]):
+        return {}
+    c = constraint_stats(npc, scen)
+    return {"hgg NPC": c if full else c[_CON_KEEP]}
+
+
 def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
     """Rebuild every table from ``results/policy`` and ``results/lqr`` into ``results/tables``.
 
@@ -610,6 +624,7 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
     results = Path(results_dir)
     out = results / "tables"
     pol, lqr = _read(results, "policy"), _read(results, "lqr")
+    npc = _read(results, "npc")  # the NPC baseline (hgg.npc), rows beside the others
     if pol is None and lqr is None:
         raise FileNotFoundError(
             f"no results under {results}: expected {results}/policy/episodes.csv or "
@@ -621,7 +636,8 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
         got["acc_policy"] = acc
         p7 = paper.accuracy_frame(paper.TABLE7)
         t7_rows = [s for s in acc.index if s in p7.index] or list(acc.index)
-        got["table7"] = compare({"hgg": acc, "paper": p7}, order=t7_rows, columns=_ACC_KEEP)
+        got["table7"] = compare({"hgg": acc, "paper": p7, **_npc_acc(npc, t7_rows)},
+                                order=t7_rows, columns=_ACC_KEEP)
         write_table(got["table7"], out / "table7", rename=ACC_MD, tex_rename=ACC_TEX,
                     index_names=("Case", "Source"),
                     caption="Meta-RL performance (Table 7), hgg beside the paper")
@@ -634,7 +650,8 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
         _write_constraints(got["con_policy"], paper.constraint_frame(paper.TABLE8),
                            out / "table8", f"Meta-RL constraint statistics (\"{scen}\")")
         got["table8"] = compare({"hgg": got["con_policy"][_CON_KEEP],
-                                 "paper": paper.constraint_frame(paper.TABLE8)},
+                                 "paper": paper.constraint_frame(paper.TABLE8),
+                                 **_npc_con(npc, scen)},
                                 order=list(paper.CONSTRAINTS), columns=_CON_KEEP)
         got["shortfalls_policy"] = shortfalls(acc, p7)
         with atomic_path(out / "shortfalls_policy.csv") as tmp:
@@ -649,6 +666,7 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
             pol_e = pol[pol["scenario"].isin(acc.index)]
             if not pol_e.empty:
                 sources["hgg meta-RL"] = accuracy_stats(pol_e)
+        sources.update(_npc_acc(npc, list(acc.index)))
         got["table10"] = compare(sources, order=list(acc.index), columns=_ACC_KEEP)
         write_table(got["table10"], out / "table10", rename=ACC_MD, tex_rename=ACC_TEX,
                     index_names=("Case", "Source"),
@@ -659,6 +677,7 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
         extra = {}
         if pol is not None and scen in set(pol["scenario"]):
             extra["hgg meta-RL"] = constraint_stats(pol, scen)
+        extra.update({k: v for k, v in _npc_con(npc, scen, full=True).items()})
         _write_constraints(got["con_lqr"], paper.constraint_frame(paper.TABLE11),
                            out / "table11", f"LQR constraint statistics (\"{scen}\")", extra)
         got["table11"] = compare(

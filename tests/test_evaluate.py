@@ -180,8 +180,9 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     out, page = tmp_path / "results", tmp_path / "docs" / "results.md"
     rc = cli_main(["eval-all", "--episodes", "2", "--out", str(out), "--page", str(page),
                    "--no-progress", "--logdir", "none"])
-    assert rc == 0 and built == ["policy", "lqr"]
+    assert rc == 0 and built == ["policy", "lqr", "npc"]
     pol = pd.read_csv(out / "policy" / "episodes.csv")
+    assert set(pd.read_csv(out / "npc" / "episodes.csv").scenario) == set(pol.scenario)
     assert list(dict.fromkeys(pol.scenario))[:10] == list(ev.TEST_SCENARIOS)
     assert {"Optim-E", "SN=1-E"} <= set(pol.scenario)
     lqr = pd.read_csv(out / "lqr" / "episodes.csv")

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from hgg import kernel as kn
+from hgg.core.geometry import haversine
 from hgg.envs.vec import GlideVecEnv
 from hgg.errors import ModelRefusedError
 from hgg.evaluation.chunk import run_chunk
-from hgg.core.geometry import haversine
 from hgg.evaluation.controllers import check_controller_choice
 from hgg.npc import NPCConfig, NPCController, NPCRefusedError, make_npc_controller
 from hgg.npc import predictor as pr

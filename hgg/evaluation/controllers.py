@@ -114,7 +114,7 @@ def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
         return ControllerSpec(kind, path)
     mod_name, sep, attr = kind.partition(":")
     if not sep or not mod_name or not attr:
-        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, npc, bench or "
+        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, bench, npc or "
                          "module:factory")
     try:
         module = importlib.import_module(mod_name)

@@ -32,6 +32,7 @@ class NPCConfig:
         d_alpha_deg: finite-difference step of the alpha_f secant [deg].
         correct_alpha: correct alpha_f at all (False: it stays at ``alpha_f_init_deg``).
         dt_pred_s: RK4 step of the predictor [s].
+        dt_terminal_s: RK4 step of the terminal phase's (short) predictions [s].
         t_max_pred_s: longest prediction [s].
         tol_m: the corrector stops when |range to go at e_f| is below this [m].
         max_predictions: predictions per sigma_0 solve, at most.
@@ -68,6 +69,7 @@ class NPCConfig:
     d_alpha_deg: float = 1.0
     correct_alpha: bool = True
     dt_pred_s: float = 10.0
+    dt_terminal_s: float = 2.0
     t_max_pred_s: float = 3000.0
     tol_m: float = 200.0
     max_predictions: int = 8
@@ -84,7 +86,7 @@ class NPCConfig:
     beta_noisy: float = 0.95
     min_drag_acc: float = 0.3
     max_bank_change_deg: float = 10.0
-    terminal_time_s: float = 60.0
+    terminal_time_s: float = 75.0
     xr_deadband_m: float = 50.0
     dwell_s: float = 5.0
     terminal_alpha: bool = True
@@ -143,7 +145,7 @@ def predictor_constants(s: Scenario, cfg: NPCConfig) -> np.ndarray:
     pc[pr.Q_AF_STEP] = cfg.alpha_f_step_deg * D2R
     # load table: sqrt(C_L^2 + C_D^2) over the AoA range, cut where it stops increasing
     alpha = np.linspace(v.aoa_limits_deg[0], v.aoa_limits_deg[1], 81) * D2R
-    cl, cd = coefficients.py_func(alpha, *v.lift_coeffs, *v.drag_coeffs)
+    cl, cd = coefficients.py_func(alpha, *v.lift_coeffs, *v.drag_coeffs)  # type: ignore[attr-defined]
     c = np.hypot(cl, cd)
     start = int(np.argmin(c))
     alpha, c = alpha[start:], c[start:]

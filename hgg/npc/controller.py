@@ -129,6 +129,9 @@ class NPCController:
             check_scenario(s)
             self._scenario = s
             self.pc = predictor_constants(s, self.cfg)
+            # terminal predictions are short: a finer step times the crossing of the target
+            self.pc_term = self.pc.copy()
+            self.pc_term[pr.Q_DT] = self.cfg.dt_terminal_s
             self._c = env.sim.C
             self._lag = s.actuator.lag_s
             self._period = s.simulation.guidance_period_s
@@ -235,7 +238,7 @@ class NPCController:
         if terminal.any() and not frozen:
             xr = np.zeros((n, 2))
             pr.terminal_signs(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
-                              terminal, self.pc, xr)
+                              terminal, self.pc_term, xr)
             rev = (terminal & (np.abs(xr[:, 0]) > self.cfg.xr_deadband_m)
                    & (np.abs(xr[:, 1]) < np.abs(xr[:, 0])) & (t - self.t_rev >= self.cfg.dwell_s))
             self.sign = np.where(rev, -self.sign, self.sign)
@@ -245,7 +248,7 @@ class NPCController:
         if tgt_alt.any():
             hx = np.zeros(n)
             pr.terminal_alpha(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
-                              tgt_alt, self.pc, hx)
+                              tgt_alt, self.pc_term, hx)
         self.npred += npred
         self.e_plan = np.where(active, pr.energy(x[:, 0], x[:, 3], self.pc[pr.Q_MU]),
                                self.e_plan)
