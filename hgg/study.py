@@ -302,14 +302,14 @@ def _is_done(done: pd.DataFrame, job: Job) -> bool:
     return set(TEST_SCENARIOS) <= set(got["scenario"])
 
 
-def _write(out: Path, df: pd.DataFrame, configs: Sequence[str]) -> None:
+def _write(out: Path, df: pd.DataFrame, configs: Sequence[str], note: str | None = None) -> None:
     from hgg.io_utils import atomic_path, atomic_write_text
 
     # rows of older studies may lack the later columns: they stay empty
     df = df.reindex(columns=list(STUDY_COLUMNS)).sort_values(["config", "seed"], kind="stable")
     with atomic_path(out / "study.csv") as tmp:
         df.to_csv(tmp, index=False, float_format="%.6g")
-    atomic_write_text(out / "README.md", render_page(df, configs))
+    atomic_write_text(out / "README.md", render_page(df, configs, note))
 
 
 def study(
@@ -325,6 +325,7 @@ def study(
     progress: bool = True,
     chunk_size: int | None = None,
     ray_address: str | None = None,
+    note: str | None = None,
 ) -> pd.DataFrame:
     """Run (or continue) a study; returns the ``study.csv`` frame. See the module docstring.
 
@@ -341,6 +342,7 @@ def study(
         progress: show a progress display (a line per minute when not on a terminal).
         chunk_size: episodes per batched env in the tests (default: the evaluation's).
         ray_address: Ray cluster address (backend ray).
+        note: a paragraph for the page (``--note``).
     """
     out = Path(out)
     runs = str(Path(runs_dir) if runs_dir is not None else out / "runs")
@@ -362,7 +364,7 @@ def study(
 
     def finished(job: Job, res: list[dict[str, Any]]) -> None:
         frames.append(pd.DataFrame(res, columns=list(STUDY_COLUMNS)))
-        _write(out, pd.concat(frames, ignore_index=True), names)
+        _write(out, pd.concat(frames, ignore_index=True), names, note)
         print(f"hgg study: {job.name} seed {job.seed} done", flush=True)
 
     if todo:
@@ -371,7 +373,7 @@ def study(
         else:
             _run_pool(todo, args, n_workers, finished, totals, progress)
     df = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=list(STUDY_COLUMNS))
-    _write(out, df, names)
+    _write(out, df, names, note)
     return df
 
 
@@ -622,8 +624,15 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
                            ascending=False, kind="stable").reset_index(drop=True)
 
 
-def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
-    """The study's Markdown page: per config, mean and worst seed per scenario, targets, rows."""
+def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None,
+                note: str | None = None) -> str:
+    """The study's Markdown page: per config, mean and worst seed per scenario, targets, rows.
+
+    Args:
+        df: the ``study.csv`` frame.
+        configs: recipe order (default: order of appearance).
+        note: a paragraph placed under the introduction (e.g. where the runs came from).
+    """
     from hgg.paper import TABLE7
     from hgg.scenarios import TEST_SCENARIOS, VALIDATION_SCENARIOS
 
@@ -634,6 +643,8 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None) -> str:
              "choice, on the evaluation seeds of `make eval-all`. Success and violation in %, "
              "miss in m, |V err| in m/s (mean over episodes); `[lo, hi]` is the Wilson 95 % "
              "interval of the success rate.", ""]
+    if note:
+        lines += [note.strip(), ""]
     order = [c for c in (configs or []) if c in set(df["config"])] or \
         list(dict.fromkeys(df["config"]))
     scen_order = list(TEST_SCENARIOS) + list(VALIDATION_SCENARIOS)
@@ -735,6 +746,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--n-timesteps", type=float, default=None, help="override n_timesteps")
     p.add_argument("--chunk-size", type=int, default=None, help="episodes per batched env")
     p.add_argument("--no-progress", action="store_true", help="no progress display")
+    p.add_argument("--note", default=None, help="a paragraph for the page (provenance, etc.)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -773,7 +785,7 @@ def run(args: argparse.Namespace) -> int:
         study(args.config, seeds, args.episodes, out, args.runs_dir, args.jobs, args.backend,
               args.eval_seed, None if args.n_timesteps is None else int(args.n_timesteps),
               progress=not args.no_progress, chunk_size=args.chunk_size,
-              ray_address=args.ray_address)
+              ray_address=args.ray_address, note=args.note)
     except KeyboardInterrupt:
         print("hgg study: interrupted; run the same command again to continue", file=sys.stderr)
         return 130

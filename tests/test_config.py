@@ -18,16 +18,32 @@ def _block() -> dict:
     return yaml.safe_load(MAIN.read_text())[ENV]
 
 
-@pytest.mark.parametrize("name", ["ppo_lstm_optim.yml", "ppo_gru_optim.yml", "ppo_lstm_optim_fullseq.yml"])
+ABLATIONS = sorted(p.name for p in (ROOT / "zoo_configs" / "ablations").glob("*.yml"))
+
+
+@pytest.mark.parametrize(
+    "name", ["ppo_lstm_optim.yml", "ppo_gru_optim.yml", "ppo_lstm_optim_fullseq.yml"]
+    + [f"ablations/{n}" for n in ABLATIONS])
 def test_shipped_configs_load(name: str) -> None:
     cfg = load_config(ROOT / "zoo_configs" / name)
     assert cfg.n_envs == 64
-    assert cfg.algo_kwargs["n_steps"] * cfg.n_envs == 16384
+    assert cfg.algo_kwargs["n_steps"] * cfg.n_envs == (8192 if "rollout128" in name else 16384)
     assert cfg.env_kwargs["scenario"] == "Optim"
     assert cfg.normalize == {"norm_obs": True, "norm_reward": True}
     assert cfg.policy.__name__ in ("FusedLstmPolicy", "FusedGruPolicy")
     names = [n for n, _c, _k in cfg.callbacks]
     assert "callbacks.kl_servo.KLServoCallback" in names
+
+
+def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
+    """The main config has the ablation winner's training settings and validation checks."""
+    main, abl = load_config(MAIN), load_config(ROOT / "zoo_configs" / "ablations" / "ent01.yml")
+    assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
+        {k: repr(v) for k, v in abl.algo_kwargs.items()}
+    for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):
+        assert getattr(main, key) == getattr(abl, key), key
+    ev = next(k for n, _c, k in main.callbacks if n.endswith("DeterministicEvalCallback"))
+    assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600"]
 
 
 @pytest.mark.parametrize(

@@ -1,23 +1,24 @@
-# RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM, trained with
-# truncated backpropagation through time (sequences of at most 16 guidance steps, each resumed
-# from the recurrent state stored in the rollout; callbacks/truncated_bptt.py).
-# Used by `make train` (hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0); the same
-# file works with
+# The main recipe (make train, make study): RecurrentPPO (sb3-contrib) on the "Optim" scenario,
+# Table 5 network with an LSTM, truncated backpropagation through time (sequences of at most 16
+# guidance steps, each resumed from the recurrent state stored in the rollout;
+# callbacks/truncated_bptt.py), an entropy bonus of 0.01, 3M env steps.
+#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Every hgg-specific setting sits in a callback's or the policy's keyword arguments.
+# Its training settings are those of zoo_configs/ablations/ent01.yml, the recipe the ablation
+# of docs/training.md chose by the Optim checks and hgg's validation conditions alone (every
+# seed reached the Optim bar; the best worst-seed validation success). That file also logs
+# three Table 6 rows while training (selecting nothing) and keeps every check's policy.
+# The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
+# the Optim bar first, then the worst success over the check and the validation conditions.
 # The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
 # the KL servo (Sec. III) steers the clip range to its target and may only lower the rate
 # (lr_factor_max 1). Its target, 0.02, is for SB3's approx_kl after 10 epochs of 4 minibatches;
 # the paper's 0.001 (for its own update scheme) holds the clip range at its floor here.
-# The shipped policy (models/README.md) was trained with this file (seed 1); the best check
-# came at 1.5M steps, and later checks were worse: the run can be stopped there.
-# zoo_configs/ppo_lstm_optim_fullseq.yml is the same without truncated BPTT (the recipe of the
-# first shipped policy); docs/training.md compares the two.
 # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 8000000
+  n_timesteps: 3000000
   policy: hgg.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
@@ -30,7 +31,9 @@ hgg/HypersonicGlide-v0:
   clip_range: 0.2
   gamma: 0.99
   gae_lambda: 0.95
-  ent_coef: 0.0
+  # Keeps the policy exploring; without it the action std falls to 0.02 and the Optim bar is
+  # reached on fewer seeds (docs/training.md).
+  ent_coef: 0.01
   vf_coef: 0.5
   max_grad_norm: 0.5
   # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
@@ -47,4 +50,11 @@ hgg/HypersonicGlide-v0:
     - callbacks.episode_stats.EpisodeStatsCallback
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
-    - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
+    # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
+    # condition (seeds 5,000,000+); never a Table 6 test row.
+    - callbacks.evaluation.DeterministicEvalCallback:
+        eval_freq: 250000
+        n_episodes: 500
+        seed: 1000000
+        validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600]
+        val_episodes: 500

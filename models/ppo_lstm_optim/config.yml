@@ -1,7 +1,7 @@
-# hgg train run config (block used, from zoo_configs/ppo_lstm_optim_tbptt.yml)
+# hgg train run config (block used, from zoo_configs/ablations/ent01.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 8000000
+  n_timesteps: 3000000
   policy: hgg.policies.FusedLstmPolicy
   normalize:
     norm_obs: true
@@ -13,7 +13,7 @@ hgg/HypersonicGlide-v0:
   clip_range: 0.2
   gamma: 0.99
   gae_lambda: 0.95
-  ent_coef: 0.0
+  ent_coef: 0.01
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
@@ -39,29 +39,34 @@ hgg/HypersonicGlide-v0:
       kl_target: 0.02
       lr_factor_max: 1.0
   - callbacks.evaluation.DeterministicEvalCallback:
-      eval_freq: 500000
+      eval_freq: 250000
       n_episodes: 500
       seed: 1000000
+      validation:
+      - Val-Range7000
+      - Val-PV7
+      - Val-Divert0.7-600
+      val_episodes: 500
+      keep_checks: true
+  - callbacks.monitor.ScenarioMonitorCallback:
+      scenarios:
+      - Short
+      - PV=10
+      - Divert=1.0-480
+      eval_freq: 250000
+      n_episodes: 200
 
 # --- source file ---
-# # The main config (zoo_configs/ppo_lstm_optim.yml) with truncated backpropagation through
-# # time: the LSTM is trained on sequences of at most 16 guidance steps, each resumed from the
-# # recurrent state stored during the rollout (callbacks/truncated_bptt.py). Everything else is
-# # identical. On this project's 2-core machine it trains about 1.5x faster per env step and,
-# # in `python -m hgg.bench_train`, reached 99 % success in a fraction of the wall time of the
-# # main config (numbers in docs/training.md). The shipped policy was trained with the main
-# # config, before this option existed.
-# #   hgg train --config zoo_configs/ppo_lstm_optim_tbptt.yml --seed 0
-# #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
-# #       --conf-file zoo_configs/ppo_lstm_optim_tbptt.yml
+# # Ablation recipe 'ent01': base with an entropy bonus, ent_coef 0.01.
+# # Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
+# # Checks every 250k steps choose best/ by the training scenario and hgg's validation
+# # conditions only; the monitor logs three Table 6 rows and selects nothing.
+# # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
-#   n_timesteps: 8000000
+#   n_timesteps: 3000000
 #   policy: hgg.policies.FusedLstmPolicy
-#   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
-#   # reward scaling as well.
 #   normalize: {norm_obs: true, norm_reward: true}
-#   # 64 envs x 256 steps = 16384 steps, about 60-80 episodes per rollout (paper: ~60).
 #   n_steps: 256
 #   batch_size: 4096
 #   n_epochs: 10
@@ -69,21 +74,32 @@ hgg/HypersonicGlide-v0:
 #   clip_range: 0.2
 #   gamma: 0.99
 #   gae_lambda: 0.95
-#   ent_coef: 0.0
+#   ent_coef: 0.01
 #   vf_coef: 0.5
 #   max_grad_norm: 0.5
-#   # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
 #   policy_kwargs:
 #     features_extractor_class: hgg.policies.TanhMlpFeatures
 #     features_extractor_kwargs: {features_dim: 90}
 #     share_features_extractor: false
 #     lstm_hidden_size: 42
 #     critic_hidden_size: 21
-#     net_arch: {pi: [20], vf: [5]}
+#     net_arch:
+#       pi: [20]
+#       vf: [5]
 #     activation_fn: tanh
 #   env_kwargs: {scenario: Optim}
 #   callback:
-#     - callbacks.episode_stats.EpisodeStatsCallback
-#     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
-#     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
-#     - callbacks.evaluation.DeterministicEvalCallback: {eval_freq: 500000, n_episodes: 500, seed: 1000000}
+#   - callbacks.episode_stats.EpisodeStatsCallback
+#   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+#   - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+#   - callbacks.evaluation.DeterministicEvalCallback:
+#       eval_freq: 250000
+#       n_episodes: 500
+#       seed: 1000000
+#       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600]
+#       val_episodes: 500
+#       keep_checks: true
+#   - callbacks.monitor.ScenarioMonitorCallback:
+#       scenarios: [Short, PV=10, Divert=1.0-480]
+#       eval_freq: 250000
+#       n_episodes: 200
