@@ -720,10 +720,12 @@ def _provenance_lines(results: Path, label: str) -> list[str]:
     if not f.exists():
         return []
     p = json.loads(f.read_text())
+    model = (f"model `{p.get('model_path')}` (sha256 `{str(p.get('model_sha256'))[:12]}`)"
+             if p.get("model_path") else f"controller `{p.get('controller', label)}` (no model file)")
+    dirty = " (uncommitted changes)" if p.get("git_dirty") else ""
     return [
-        f"- {label}: `{' '.join(p.get('command', []))}`; model `{p.get('model_path')}` "
-        f"(sha256 `{str(p.get('model_sha256'))[:12]}`), {p.get('episodes_per_scenario')} "
-        f"episodes per scenario, seed {p.get('seed')}, commit `{p.get('git_commit')}`, "
+        f"- {label}: `{' '.join(p.get('command', []))}`; {model}, {p.get('episodes_per_scenario')} "
+        f"episodes per scenario, seed {p.get('seed')}, commit `{p.get('git_commit')}`{dirty}, "
         f"{p.get('created_utc')}, {p.get('wall_time_s')} s"
     ]
 
@@ -778,7 +780,7 @@ def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str
         "## Provenance",
         "",
         *(_provenance_lines(results, "policy") + _provenance_lines(results, "lqr")
-          or ["- no provenance records found"]),
+          + _provenance_lines(results, "npc") or ["- no provenance records found"]),
         "",
     ]
     if "table7" in got:
