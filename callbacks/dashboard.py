@@ -14,9 +14,9 @@ the custom-scalars layout of :func:`layout` into the run's event files, so Tenso
 During training it adds the few tags those charts need and nothing else logs: the miss
 margins (mean -+ sd, of the rollout's episodes and of each check), the path-constraint limits
 of the training scenario, and the servo's KL target. After each check of a
-:class:`~callbacks.evaluation.DeterministicEvalCallback` it re-flies the check's episodes (the
-same seeds and policy, so the same flights) and logs the Fig. 6 scatter and error histograms
-as an image (``eval/fig6_accuracy``).
+:class:`~callbacks.evaluation.DeterministicEvalCallback` it draws the episodes that check
+flew (kept as its ``last_infos``) as the Fig. 6 scatter and error histograms, logged as an
+image (``eval/fig6_accuracy``).
 
 ``python -m callbacks.dashboard --logdir runs`` (``make tensorboard``) starts TensorBoard with
 the Custom Scalars tab first, so that it opens on the Mission view.
@@ -122,7 +122,7 @@ class DashboardCallback(BaseCallback):
             :class:`~callbacks.evaluation.DeterministicEvalCallback` among them get a Fig. 6
             image, and a :class:`~callbacks.kl_servo.KLServoCallback`'s target is logged.
             Place this callback after them, so it sees each check once it is done.
-        scatter: log the Fig. 6 image after each check (re-flies the check's episodes).
+        scatter: log the Fig. 6 image of each check's episodes after the check.
         verbose: SB3 verbosity.
     """
 
@@ -191,15 +191,13 @@ class DashboardCallback(BaseCallback):
                 self._log_scatter(cb)
 
     def _log_scatter(self, cb: Any) -> None:
-        """Re-fly the check's episodes (same seeds, same policy) and log Fig. 6 as an image."""
+        """Log Fig. 6 of the episodes the check just flew, as an image."""
         import pandas as pd
         from stable_baselines3.common.logger import Image
 
         from hgg.figures import fig6_figure
-        from hgg.policy_io import controller_for_model, fly_episodes
 
-        infos = fly_episodes(controller_for_model(self.model), cb.n_episodes, cb.scenario,
-                             seed=cb.seed)
+        infos = cb.last_infos
         df = pd.DataFrame({k: [i[k] for i in infos] for k in
                            ("miss_north_m", "miss_east_m", "alt_err_m", "speed_err_mps")})
         name = getattr(cb.scenario, "name", str(cb.scenario))

@@ -133,6 +133,7 @@ class DeterministicEvalCallback(BaseCallback):
         self.save_path = Path(save_path) if save_path else None
         self.stop_at_success = stop_at_success
         self.history: list[dict[str, Any]] = []
+        self.last_infos: list[dict[str, Any]] = []
         self.best_key: tuple[float, ...] | None = None
         self.bar_met_at: dict[str, Any] | None = None
         self._every = Every(self.eval_freq)
@@ -193,6 +194,7 @@ class DeterministicEvalCallback(BaseCallback):
         ctrl = controller_for_model(m)
         t = time.perf_counter()
         infos = fly_episodes(ctrl, self.n_episodes, self.scenario, seed=self.seed)
+        self.last_infos = infos  # the check's episodes, for callbacks that draw them
         summary: dict[str, Any] = summarise_episodes(infos)
         if self.validation:
             summary["validation"] = {
