@@ -427,12 +427,10 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
     try:
         futs = {pool.submit(_job_entry, j, *args): j for j in todo}
         pending = set(futs)
-        started = 0
         while pending:
-            # A job counts as running once a worker could have taken it.
-            for j in todo[started:n_workers + len([f for f in futs if f.done()])]:
-                state.setdefault(j, "training")
-            started = min(len(todo), n_workers + len([f for f in futs if f.done()]))
+            for f, j in futs.items():
+                if f.running():
+                    state.setdefault(j, "training")
             display.update(state)
             done, pending = cf.wait(pending, timeout=2.0, return_when=cf.FIRST_COMPLETED)
             for f in done:
