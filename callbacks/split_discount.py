@@ -77,7 +77,7 @@ class SplitDiscountCallback(BaseCallback):
         if not isinstance(buf, SplitDiscountRolloutBuffer):
             length = buf.max_length if isinstance(buf, ChunkedRecurrentRolloutBuffer) \
                 else buf.buffer_size
-            buf = SplitDiscountRolloutBuffer.like_split(buf, length, self.gamma_bonus)
+            buf = SplitDiscountRolloutBuffer.like(buf, length, gamma_bonus=self.gamma_bonus)
             m.rollout_buffer = buf
         buf.gamma_bonus = self.gamma_bonus
         obs_dim = int(np.prod(buf.obs_shape))

@@ -38,12 +38,13 @@ class ChunkedRecurrentRolloutBuffer(RecurrentRolloutBuffer):
         self._cuts = np.tile((step % self.max_length == 0).astype(np.float32), self.n_envs)
 
     @classmethod
-    def like(cls, buf: RecurrentRolloutBuffer, max_length: int) -> ChunkedRecurrentRolloutBuffer:
-        """A new, empty buffer with the settings of ``buf`` and sequences cut at ``max_length``."""
+    def like(cls, buf: RecurrentRolloutBuffer, max_length: int, **kwargs: Any) -> Any:
+        """A new, empty buffer of this class with the settings of ``buf``, sequences cut at
+        ``max_length``; ``kwargs`` are a subclass's own settings."""
         return cls(
             buf.buffer_size, buf.observation_space, buf.action_space, buf.hidden_state_shape,
             buf.device, gae_lambda=buf.gae_lambda, gamma=buf.gamma, n_envs=buf.n_envs,
-            max_length=max_length,
+            max_length=max_length, **kwargs,
         )
 
     def _get_samples(  # type: ignore[override]
@@ -158,16 +159,6 @@ class SplitDiscountRolloutBuffer(ChunkedRecurrentRolloutBuffer):
         self.gamma_bonus = float(gamma_bonus)
         self.bonus_value_fn: Any = None
         self.last_obs: np.ndarray | None = None
-
-    @classmethod
-    def like_split(cls, buf: RecurrentRolloutBuffer, max_length: int,
-                   gamma_bonus: float) -> SplitDiscountRolloutBuffer:
-        """A new, empty buffer with the settings of ``buf``."""
-        return cls(
-            buf.buffer_size, buf.observation_space, buf.action_space, buf.hidden_state_shape,
-            buf.device, gae_lambda=buf.gae_lambda, gamma=buf.gamma, n_envs=buf.n_envs,
-            max_length=max_length, gamma_bonus=gamma_bonus,
-        )
 
     def reset(self) -> None:
         super().reset()
