@@ -35,6 +35,8 @@ Val-Range7000       Optim with an initial range of 7000 km (Short tests 6500 km)
 Val-PV7             Optim with 7 % lift/drag/density variation (PV=5 and PV=10 test 5, 10)
 Val-Divert0.7-600   Optim, target shifted by U(-0.7, 0.7) deg at t = 600 s (tests: 1.0 deg
                     at 480 s and 720 s)
+Val-Range6750       Optim with an initial range of 6750 km: added after the first study,
+                    in which 7000 km stayed near 100 % while Short (6500 km) fell to 78-99 %
 =================== ======================================================================
 """
 
@@ -135,6 +137,8 @@ def _build() -> dict[str, Scenario]:
     out["Val-Divert0.7-600"] = apply_overrides(
         optim, {"name": "Val-Divert0.7-600", "divert_deg": 0.7, "divert_time_s": 600.0}
     )
+    # Added later, and so last: its seed block is new and no earlier block moves.
+    out["Val-Range6750"] = apply_overrides(optim, {"name": "Val-Range6750", "range_m": 6750.0e3})
     return out
 
 
@@ -158,7 +162,9 @@ TEST_SCENARIOS: tuple[str, ...] = (
 LQR_SCENARIOS: tuple[str, ...] = ("Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1-E")
 """The rows of the paper's Table 10 (plus SN=1-E, which the paper left out)."""
 
-VALIDATION_SCENARIOS: tuple[str, ...] = ("Val-Range7000", "Val-PV7", "Val-Divert0.7-600")
+VALIDATION_SCENARIOS: tuple[str, ...] = (
+    "Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750",
+)
 """hgg's own validation conditions (none is a Table 6 row), for checkpoint and recipe choice."""
 
 VALIDATION_SEED: int = 5_000_000
