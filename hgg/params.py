@@ -1,4 +1,4 @@
-"""Frozen parameter sets: Earth, vehicle, actuator, mission, randomisation, simulation.
+"""Frozen parameter sets: Earth, vehicle, actuator, mission, randomisation, simulation, reward.
 
 Every number that defines a flight lives here, in the units its field name states. A
 :class:`Scenario` bundles one of each; domain randomisation samples per-episode values from a
@@ -24,6 +24,7 @@ __all__ = [
     "Mission",
     "Randomisation",
     "Simulation",
+    "Reward",
     "Scenario",
     "ParameterError",
     "apply_overrides",
@@ -304,7 +305,44 @@ class Simulation:
             _check(getattr(self, name) > 0, f"Simulation.{name} must be positive")
 
 
-_SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation")
+@dataclass(frozen=True)
+class Reward:
+    """The per-step reward of Eq. 20 (READING-NOTES.md), plus an optional terminal speed term.
+
+    r = exp(-|v_err|^2 / (0.1 V)^2) + ctrl_weight * |u| at every guidance step, plus
+    ``bonus`` when the episode ends within ``bonus_miss_m`` and ``bonus_alt_m`` of the
+    target; the defaults are the paper's. The speed term is not in the paper (its default
+    weight is 0): with ``speed_bonus`` > 0, an episode that earns the bonus also earns
+    ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``, so the terminal speed the
+    paper reports (Table 7, "V err") is scored as well as the miss.
+
+    Attributes:
+        ctrl_weight: beta, the weight of the control-effort norm; negative, a penalty [-].
+        bonus: epsilon, the terminal bonus for a hit [-].
+        bonus_miss_m: r_lim, the miss below which the bonus is paid [m].
+        bonus_alt_m: h_lim, the |altitude error| below which the bonus is paid [m].
+        speed_bonus: weight of the terminal speed term; 0 leaves Eq. 20 as printed [-].
+        speed_sigma_mps: width of the terminal speed term [m/s].
+    """
+
+    ctrl_weight: float = -0.1
+    bonus: float = 20.0
+    bonus_miss_m: float = 1000.0
+    bonus_alt_m: float = 1000.0
+    speed_bonus: float = 0.0
+    speed_sigma_mps: float = 50.0
+
+    def __post_init__(self) -> None:
+        _finite(self)
+        _check(self.ctrl_weight <= 0, "Reward.ctrl_weight must be <= 0 (a penalty)")
+        _check(self.bonus >= 0, "Reward.bonus must be >= 0")
+        _check(self.bonus_miss_m > 0, "Reward.bonus_miss_m must be positive")
+        _check(self.bonus_alt_m > 0, "Reward.bonus_alt_m must be positive")
+        _check(self.speed_bonus >= 0, "Reward.speed_bonus must be >= 0")
+        _check(self.speed_sigma_mps > 0, "Reward.speed_sigma_mps must be positive")
+
+
+_SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation", "reward")
 
 
 @dataclass(frozen=True)
@@ -319,6 +357,7 @@ class Scenario:
         mission: initial-state and target distributions.
         randomisation: per-episode model variation, sensor noise, divert.
         simulation: integrator, termination and constraint settings.
+        reward: the training reward (Eq. 20).
     """
 
     name: str = "custom"
@@ -328,9 +367,10 @@ class Scenario:
     mission: Mission = field(default_factory=Mission)
     randomisation: Randomisation = field(default_factory=Randomisation)
     simulation: Simulation = field(default_factory=Simulation)
+    reward: Reward = field(default_factory=Reward)
 
     def __post_init__(self) -> None:
-        kinds = (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation)
+        kinds = (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation, Reward)
         for section, kind in zip(_SECTIONS, kinds, strict=True):
             value = getattr(self, section)
             _check(

@@ -340,9 +340,9 @@ def test_base_env_is_deterministic():
     np.testing.assert_array_equal(o1, o2)
 
 
-def _final_approach(dist_m, speed, alt_above_target):
+def _final_approach(dist_m, speed, alt_above_target, overrides=None):
     """Level flight due east along the equator towards a target ``dist_m`` ahead."""
-    env = GlideEnv("Ideal", enforce_constraints=False)
+    env = GlideEnv("Ideal", overrides=overrides, enforce_constraints=False)
     env.reset(seed=0)
     lon0, tlon = 0.3, 0.3 + dist_m / RE
     ep = env.episode.replace(
@@ -379,6 +379,21 @@ def test_terminal_bonus():
     assert info["alt_err_m"] > 1000.0
     assert info["success"] is False
     assert r <= 1.0
+
+
+@pytest.mark.parametrize("speed", [1500.0, 1560.0, 1700.0])
+def test_terminal_speed_term_pays_a_gaussian_of_the_speed_error_on_a_hit(speed):
+    """The optional speed term adds w exp(-(dV / sigma)^2) to a hit's last reward, nothing else."""
+    r0, info0 = _final_approach(40e3, speed, 500.0)
+    r1, info1 = _final_approach(40e3, speed, 500.0, {"speed_bonus": 10.0, "speed_sigma_mps": 80.0})
+    assert info1["success"] is True and info1["speed_err_mps"] == info0["speed_err_mps"]
+    dv = info1["speed_err_mps"]
+    assert dv < 0  # level flight at 25.5 km decelerates: the vehicle arrives below its start speed
+    assert r1 - r0 == pytest.approx(10.0 * math.exp(-(dv / 80.0) ** 2), rel=1e-9)
+    # a miss earns no speed term
+    m0, _ = _final_approach(40e3, speed, 3000.0)
+    m1, _ = _final_approach(40e3, speed, 3000.0, {"speed_bonus": 10.0})
+    assert m1 == m0
 
 
 def test_closest_approach_is_interpolated():

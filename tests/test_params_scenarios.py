@@ -15,6 +15,7 @@ from hgg.params import (
     Mission,
     ParameterError,
     Randomisation,
+    Reward,
     Scenario,
     Simulation,
     Vehicle,
@@ -200,12 +201,26 @@ def test_parameter_names_are_unique_and_complete():
     names = parameter_names()
     for section, cls in [("earth", Earth), ("vehicle", Vehicle), ("actuator", Actuator),
                          ("mission", Mission), ("randomisation", Randomisation),
-                         ("simulation", Simulation)]:
+                         ("simulation", Simulation), ("reward", Reward)]:
         for f in dataclasses.fields(cls):
             assert names[f.name] == section
 
 
 # -- errors ------------------------------------------------------------------------------------------
+@pytest.mark.parametrize(("name", "value"), [("speed_sigma_mps", 0.0), ("speed_bonus", -1.0),
+                                             ("ctrl_weight", 0.1), ("bonus_miss_m", -5.0)])
+def test_bad_reward_settings_are_named(name, value):
+    with pytest.raises(ParameterError, match=f"Reward.{name}"):
+        apply_overrides(Scenario(), {name: value})
+
+
+def test_default_reward_is_the_papers_eq_20():
+    r = Scenario().reward
+    assert (r.ctrl_weight, r.bonus, r.bonus_miss_m, r.bonus_alt_m, r.speed_bonus) == \
+        (-0.1, 20.0, 1000.0, 1000.0, 0.0)
+    assert isinstance(get_scenario("Optim").reward, Reward)
+
+
 def test_unknown_scenario_lists_valid_names():
     with pytest.raises(UnknownScenarioError) as exc:
         get_scenario("Optimal")
