@@ -138,6 +138,7 @@ class DeterministicEvalCallback(BaseCallback):
         self.bar_met_at: dict[str, Any] | None = None
         self._every = Every(self.eval_freq)
         self._stop = False
+        self._restart_best = False  # a resumed run lost its best/ and cannot restore it
         self._t0 = time.perf_counter()
         self._eval_wall = 0.0
         self._wall_offset = 0.0  # training time of a resumed run's earlier segments [s]
@@ -156,18 +157,71 @@ class DeterministicEvalCallback(BaseCallback):
             log = self.save_path / "evaluations.jsonl"
             if log.is_file():  # a resumed run: keep comparing against its best so far
                 eval_wall = 0.0
-                for line in log.read_text().splitlines():
-                    try:
-                        e = json.loads(line)
-                    except ValueError:
-                        continue
+                for e in self._drop_lost_future(log):
                     eval_wall += float(e.get("eval_wall_s", 0.0))
                     key = selection_key(e, self.success_bar)
                     if self.best_key is None or key > self.best_key:
                         self.best_key = key
                     if self.bar_met_at is None and e.get("bar_met"):
                         self.bar_met_at = {k: e[k] for k in ("timesteps", "train_wall_s")}
+                if self._restart_best:
+                    self.best_key = None
                 self._wall_offset = self._earlier_training_wall(eval_wall)
+
+    def _drop_lost_future(self, log: Path) -> list[dict[str, Any]]:
+        """The checks of ``log`` up to the resumed model's step; later ones are set aside.
+
+        A run killed hard (``kill -9``, a lost machine) resumes from its last checkpoint, which
+        may be older than its last check. Checks flown after that checkpoint belong to a
+        training history that no longer exists, and the resumed run will fly them again. They
+        move to ``evaluations.lost.jsonl`` (nothing is deleted), and a ``best/`` exported by one
+        of them moves to ``best.lost-<steps>/``; ``best/`` is then restored from the kept best
+        check's folder under ``checks/`` when the run keeps its checks. Without that folder the
+        next check is kept as the best, so the run still ends with a ``best/``.
+        """
+        from hgg.io_utils import atomic_write_text
+
+        assert self.save_path is not None
+        now = int(self.model.num_timesteps)  # type: ignore[union-attr]
+        kept: list[dict[str, Any]] = []
+        kept_lines, lost_lines = [], []
+        for line in log.read_text().splitlines():
+            if not line.strip():
+                continue
+            try:
+                e = json.loads(line)
+            except ValueError:  # a line cut by the kill
+                lost_lines.append(line)
+                continue
+            if int(e.get("timesteps", 0)) <= now:
+                kept.append(e)
+                kept_lines.append(line)
+            else:
+                lost_lines.append(line)
+        if lost_lines:
+            with open(self.save_path / "evaluations.lost.jsonl", "a") as f:
+                f.writelines(x + "\n" for x in lost_lines)
+            atomic_write_text(log, "".join(x + "\n" for x in kept_lines))
+        best = self.save_path / "best"
+        try:
+            best_steps = int(json.loads((best / "policy.json").read_text())
+                             ["evaluation"]["timesteps"])
+        except (OSError, ValueError, KeyError, TypeError):
+            best_steps = -1
+        if best_steps > now:
+            import shutil
+
+            best.rename(self.save_path / f"best.lost-{best_steps}")
+            for name in ("best_model.zip", "best_model_vecnormalize.pkl"):
+                if (self.save_path / name).is_file():
+                    (self.save_path / name).rename(self.save_path / f"{name}.lost-{best_steps}")
+            marked = [e for e in kept if e.get("best")]
+            src = (self.save_path / "checks" / f"step_{marked[-1]['timesteps']}") if marked else None
+            if src is not None and (src / "policy.json").is_file():
+                shutil.copytree(src, best)
+            else:
+                self._restart_best = True
+        return kept
 
     def _earlier_training_wall(self, eval_wall: float) -> float:
         """Training time of a resumed run's earlier segments [s], checks excluded.

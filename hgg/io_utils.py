@@ -37,6 +37,7 @@ __all__ = [
     "write_provenance",
     "atomic_write_text",
     "atomic_write_json",
+    "read_jsonl",
     "provenance",
     "file_digest",
 ]
@@ -142,6 +143,28 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:
     """Write ``obj`` as indented, key-sorted JSON to ``path`` atomically."""
     return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n")
+
+
+def read_jsonl(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The records of a JSON-lines log (``evaluations.jsonl``, ``monitor.jsonl``), in order.
+
+    A missing file gives ``[]``. Blank lines and a line that does not parse (the last one,
+    cut by a kill while it was written) are skipped, so a log stays readable after any stop.
+    """
+    p = Path(path)
+    if not p.is_file():
+        return []
+    out = []
+    for line in p.read_text().splitlines():
+        if not line.strip():
+            continue
+        try:
+            rec = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(rec, dict):
+            out.append(rec)
+    return out
 
 
 def file_digest(path: str | os.PathLike[str] | None) -> str | None:

@@ -38,6 +38,8 @@ from typing import Any
 
 import pandas as pd
 
+from hgg.io_utils import read_jsonl
+
 __all__ = ["STUDY_COLUMNS", "TARGETS", "add_arguments", "parse_seeds", "render_page", "run",
            "run_job", "study"]
 
@@ -128,20 +130,6 @@ def _run_folder(jdir: Path) -> Path | None:
     return runs[-1] if runs else None
 
 
-def _read_jsonl(path: Path) -> list[dict[str, Any]]:
-    import json
-
-    if not path.is_file():
-        return []
-    out = []
-    for line in path.read_text().splitlines():
-        try:
-            out.append(json.loads(line))
-        except ValueError:
-            continue  # a line cut by a kill
-    return out
-
-
 def _finished(run: Path, total: int) -> bool:
     import json
 
@@ -199,7 +187,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
             "callbacks.evaluation.DeterministicEvalCallback to choose one"
         )
     chosen = json.loads((best / "policy.json").read_text()).get("evaluation", {})
-    checks = _read_jsonl(run / "evaluations.jsonl")
+    checks = read_jsonl(run / "evaluations.jsonl")
     bar = next((c for c in checks if c.get("bar_met")), None)
     meta = json.loads((run / "meta.json").read_text())
     run_wall = sum(float(s.get("wall_s", 0.0)) for s in meta.get("segments", []))

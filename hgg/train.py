@@ -255,15 +255,10 @@ def best_check_metrics(run_dir: Path) -> dict[str, float]:
     The best check is the last one marked ``best`` (selection by
     :class:`callbacks.evaluation.DeterministicEvalCallback`'s rule, over all segments).
     """
-    log = run_dir / "evaluations.jsonl"
-    if not log.is_file():
-        return {}
+    from hgg.io_utils import read_jsonl
+
     best = None
-    for line in log.read_text().splitlines():
-        try:
-            e = json.loads(line)
-        except ValueError:
-            continue  # a line cut by a kill
+    for e in read_jsonl(run_dir / "evaluations.jsonl"):
         if e.get("best"):
             best = e
     if best is None:
@@ -549,6 +544,8 @@ def plot_learning_curves(
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from hgg.io_utils import read_jsonl
+
     run = Path(run_dir)
     rows = list(csv.DictReader(open(run / "progress.csv")))
 
@@ -574,7 +571,7 @@ def plot_learning_curves(
     meta_file = run / "meta.json"
     seg_meta = json.loads(meta_file.read_text()).get("segments", []) if meta_file.is_file() else []
     ev_file = run / "evaluations.jsonl"
-    evs = [json.loads(x) for x in ev_file.read_text().splitlines() if x.strip()] if ev_file.is_file() else []
+    evs = read_jsonl(ev_file)
     ev_segs = split(evs, "train_wall_s") if evs else []
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
