@@ -160,6 +160,8 @@ class Mission:
 
     Attributes:
         range_m: initial great-circle range to target d_init [m].
+        range_spread_m: per-episode offset added to ``range_m``, drawn uniformly from this
+            range; (0, 0), the paper's missions, keeps every flight at ``range_m`` [m].
         alt_init_m: initial altitude range [m].
         speed_init_mps: initial speed range [m/s].
         lon_init_deg: initial longitude range [deg].
@@ -182,6 +184,7 @@ class Mission:
     """
 
     range_m: float = 8000.0e3
+    range_spread_m: tuple[float, float] = (0.0, 0.0)
     alt_init_m: tuple[float, float] = (99.8e3, 100.2e3)
     speed_init_mps: tuple[float, float] = (7430.0, 7470.0)
     lon_init_deg: tuple[float, float] = (0.0, 50.0)
@@ -198,6 +201,10 @@ class Mission:
     def __post_init__(self) -> None:
         _finite(self)
         _check(self.range_m > 0, f"Mission.range_m = {self.range_m}: must be positive")
+        _range(self, "range_spread_m")
+        _check(self.range_m + self.range_spread_m[0] > 0,
+               f"Mission.range_m + range_spread_m[0] = "
+               f"{self.range_m + self.range_spread_m[0]}: the shortest range must be positive")
         _range(self, "alt_init_m", lo_bound=0.0)
         _range(self, "speed_init_mps", lo_bound=1e-3)
         _range(self, "lon_init_deg")

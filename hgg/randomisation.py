@@ -94,15 +94,15 @@ def _mid(r: tuple[float, float]) -> float:
 
 def _place(
     s: Scenario, alt: float, speed: float, lon_deg: float, lat_deg: float, fpa_deg: float,
-    herr_deg: float, tlat_deg: float,
+    herr_deg: float, tlat_deg: float, range_m: float,
 ) -> dict[str, object]:
     """Initial state and target for given initial conditions (Tables 1 and 2)."""
     re = s.earth.radius_m
     lon, lat, tlat = lon_deg * D2R, lat_deg * D2R, tlat_deg * D2R
-    tlon = float(target_longitude(lon, lat, tlat, s.mission.range_m, re))
+    tlon = float(target_longitude(lon, lat, tlat, range_m, re))
     if not math.isfinite(tlon):
         raise ParameterError(
-            f"no target at range {s.mission.range_m:.0f} m from latitude {lat_deg:.3f} deg "
+            f"no target at range {range_m:.0f} m from latitude {lat_deg:.3f} deg "
             f"lies at latitude {tlat_deg:.3f} deg; narrow Mission.lat_init_deg or "
             "Mission.target_lat_deg, or shorten Mission.range_m"
         )
@@ -125,7 +125,7 @@ def nominal_episode(s: Scenario) -> Episode:
     placed = _place(
         s, _mid(m.alt_init_m), _mid(m.speed_init_mps), _mid(m.lon_init_deg),
         _mid(m.lat_init_deg), _mid(m.fpa_init_deg), _mid(m.heading_err_init_deg),
-        _mid(m.target_lat_deg),
+        _mid(m.target_lat_deg), m.range_m + _mid(m.range_spread_m),
     )
     return Episode(
         divert_time_s=math.inf, mass_kg=s.vehicle.mass_kg, area_m2=s.vehicle.area_m2,
@@ -154,21 +154,30 @@ def sample_initial_conditions(rng: np.random.Generator, s: Scenario, ep: Episode
     range within reach, ``[lat0 - c, lat0 + c]`` with c = range / R_E. For the paper's
     8000 km missions (c = 71.9 deg, latitudes within +-30 deg) that is the whole range; for
     "Short" (6500 km, c = 58.4 deg) it trims targets a start at 30 deg north cannot reach.
+
+    With a range spread (``Mission.range_spread_m`` other than (0, 0)) the range is drawn
+    first, ``range_m + U(spread)``; without one nothing is drawn for it, so the paper's
+    scenarios keep their draws.
     """
     m = s.mission
+    rng_m = m.range_m
+    if m.range_spread_m[0] != m.range_spread_m[1]:
+        rng_m += _u(rng, m.range_spread_m)
+    elif m.range_spread_m[0] != 0.0:
+        rng_m += m.range_spread_m[0]
     alt, speed = _u(rng, m.alt_init_m), _u(rng, m.speed_init_mps)
     lon, lat = _u(rng, m.lon_init_deg), _u(rng, m.lat_init_deg)
     fpa, herr = _u(rng, m.fpa_init_deg), _u(rng, m.heading_err_init_deg)
-    reach = math.degrees(m.range_m / s.earth.radius_m) - 1e-6
+    reach = math.degrees(rng_m / s.earth.radius_m) - 1e-6
     lo = max(m.target_lat_deg[0], lat - reach)
     hi = min(m.target_lat_deg[1], lat + reach)
     if lo > hi:
         raise ParameterError(
             f"no target latitude in Mission.target_lat_deg = {m.target_lat_deg} lies within "
-            f"{m.range_m:.0f} m of the start latitude {lat:.3f} deg"
+            f"{rng_m:.0f} m of the start latitude {lat:.3f} deg"
         )
     tlat = _u(rng, (lo, hi))
-    return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat))
+    return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat, rng_m))
 
 
 def sample_aero_density(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
@@ -257,7 +266,7 @@ def randomisers(s: Scenario) -> list[Randomiser]:
     out: list[Randomiser] = []
     ranges = (
         m.alt_init_m, m.speed_init_mps, m.lon_init_deg, m.lat_init_deg, m.fpa_init_deg,
-        m.heading_err_init_deg, m.target_lat_deg,
+        m.heading_err_init_deg, m.target_lat_deg, m.range_spread_m,
     )
     if any(lo != hi for lo, hi in ranges):
         out.append(sample_initial_conditions)

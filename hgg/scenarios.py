@@ -38,6 +38,12 @@ Val-Divert0.7-600   Optim, target shifted by U(-0.7, 0.7) deg at t = 600 s (test
 Val-Range6750       Optim with an initial range of 6750 km: added after the first study,
                     in which 7000 km stayed near 100 % while Short (6500 km) fell to 78-99 %
 =================== ======================================================================
+
+Beyond the paper's protocol, one training scenario (no test, no validation condition):
+
+==================== =====================================================================
+Train-Range6000-9500 Optim with the initial range drawn per episode from 6000-9500 km
+==================== =====================================================================
 """
 
 from __future__ import annotations
@@ -139,6 +145,10 @@ def _build() -> dict[str, Scenario]:
     )
     # Added later, and so last: its seed block is new and no earlier block moves.
     out["Val-Range6750"] = apply_overrides(optim, {"name": "Val-Range6750", "range_m": 6750.0e3})
+    # A training scenario beyond the paper's protocol (for the wide-range policy; not a test).
+    out["Train-Range6000-9500"] = apply_overrides(optim, {
+        "name": "Train-Range6000-9500", "range_m": 7750.0e3,
+        "range_spread_m": (-1750.0e3, 1750.0e3)})
     return out
 
 

@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 import hgg
@@ -324,3 +325,32 @@ def test_infinite_vehicle_values_refused(field):
     # mass or area cannot be simulated (D/m = nan, inf) either
     with pytest.raises(ParameterError, match=field):
         Vehicle(**{field: math.inf})
+
+
+# -- range spread (the wide-range training scenario) ------------------------------------------
+def _initial_range(ep, s) -> float:
+    from hgg.core.geometry import haversine
+
+    x = ep.state0
+    return float(haversine(x[1], x[2], ep.target_lon, ep.target_lat, s.earth.radius_m))
+
+
+def test_fixed_range_spread_flies_the_shifted_range_with_the_same_draws():
+    from hgg.randomisation import sample_episode
+
+    short = get_scenario("Short")
+    shifted = get_scenario("Optim", {"range_spread_m": (-1500.0e3, -1500.0e3)})
+    for seed in range(5):
+        a = sample_episode(np.random.default_rng(seed), short)
+        b = sample_episode(np.random.default_rng(seed), shifted)
+        assert a.state0 == b.state0 and a.target_lon == b.target_lon
+
+
+def test_wide_range_training_scenario_spans_6000_to_9500_km():
+    from hgg.randomisation import sample_episode
+
+    s = get_scenario("Train-Range6000-9500")
+    d = [_initial_range(sample_episode(np.random.default_rng(i), s), s) for i in range(300)]
+    assert 6000.0e3 - 1.0 <= min(d) < 6200.0e3 and 9300.0e3 < max(d) <= 9500.0e3 + 1.0
+    with pytest.raises(ParameterError, match="shortest range"):
+        get_scenario("Optim", {"range_spread_m": (-8000.0e3, 0.0)})
