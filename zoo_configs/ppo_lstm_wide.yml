@@ -1,9 +1,9 @@
-# A policy beyond the paper's protocol: the settings of round 2's r2_freeze_ent01 (entropy bonus
-# 0.01, observation and reward statistics frozen after 500k steps), trained with the initial
-# range drawn per episode from 6000-9500 km (scenario Train-Range6000-9500) instead of the paper's fixed 8000 km. Its checks fly that scenario on
-# the check seeds (1,000,000+) and hgg's validation conditions; the policy is shipped apart, as
-# models/ppo_lstm_wide/, and is no part of the Table 7 reproduction (Short's 6500 km lies in
-# its training range).
+# A policy beyond the paper's protocol: the settings of round 2's r2_freeze_ent01 (entropy
+# bonus 0.01, observation and reward statistics frozen after 500k steps), trained with the
+# initial range drawn per episode from 6000-9500 km (scenario Train-Range6000-9500) instead
+# of the paper's fixed 8000 km. Its checks fly that scenario on the check seeds (1,000,000+)
+# and hgg's validation conditions; the policy is shipped apart, as models/ppo_lstm_wide/, and
+# is no part of the Table 7 reproduction (Short's 6500 km lies in its training range).
 #   hgg study --config zoo_configs/ppo_lstm_wide.yml --seeds 0,1,2 --episodes 2000 \
 #       --out docs/study/wide --runs-dir runs/wide
 # Exponent numbers need a dot and a signed exponent (1.0e-3).
