@@ -321,3 +321,34 @@ def test_run_writes_the_mission_dashboard(smoke_run) -> None:
         assert dup not in tags, dup
     # a Fig. 6 image at each check (at 1024 and 2048 steps; a test resuming the run adds more)
     assert {1024, 2048} <= {e.step for e in acc.Images("eval/fig6_accuracy")}
+
+
+def test_same_seed_same_policy_and_checks_do_not_perturb_training(tmp_path: Path) -> None:
+    """Two runs of one seed give the same weights, bit for bit; so does a run whose checks
+    also fly validation conditions (a check must not move training's random streams)."""
+    import torch as th
+
+    from hgg.train import train
+
+    def run(name: str, validation: list[str] | None) -> tuple[dict, list[dict]]:
+        d = tmp_path / name
+        d.mkdir()
+        ev = {"eval_freq": 1024, "n_episodes": 3, "seed": 1_000_000, "verbose": 0}
+        if validation:
+            ev.update(validation=validation, val_episodes=3)
+        cfg = _small_config(d, learning_rate=1.0e-3)
+        data = yaml.safe_load(cfg.read_text())
+        data[ENV]["callback"][2] = {"callbacks.evaluation.DeterministicEvalCallback": ev}
+        cfg.write_text(yaml.safe_dump(data, sort_keys=False))
+        out = train(cfg, seed=5, runs_dir=d, progress=False, argv=["hgg", "train"])
+        rd = Path(out["run_dir"])
+        checks = [{k: v for k, v in e.items() if "wall" not in k and k != "validation"}
+                  for e in (json.loads(x) for x in (rd / "evaluations.jsonl").read_text().splitlines())]
+        return th.load(rd / "final" / "policy.pt", weights_only=True), checks
+
+    a, ca = run("a", None)
+    b, cb = run("b", None)
+    c, cc = run("c", ["Val-Range6750", "Val-PV7"])
+    for k in a:
+        assert th.equal(a[k], b[k]) and th.equal(a[k], c[k]), k
+    assert ca == cb == cc
