@@ -5,10 +5,11 @@
 #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its training settings are those of zoo_configs/ablations/ent01.yml, the recipe the ablation
-# of docs/training.md chose by the Optim checks and hgg's validation conditions alone (every
-# seed reached the Optim bar; the best worst-seed validation success). That file also logs
-# three Table 6 rows while training (selecting nothing) and keeps every check's policy.
+# Its settings are those of zoo_configs/ablations/r2_ent01.yml, the recipe that round 2 of the
+# ablation (docs/training.md) chose by the Optim checks and hgg's validation conditions alone:
+# every seed reached the Optim bar, which no other round-2 recipe did. (Round 1 chose the same
+# training settings, as ent01.) That file also logs three Table 6 rows while training
+# (selecting nothing) and keeps every check's policy.
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then the worst success over the check and the validation conditions.
 # The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
@@ -51,10 +52,10 @@ hgg/HypersonicGlide-v0:
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
-    # condition (seeds 5,000,000+); never a Table 6 test row.
+    # condition (seeds 5,000,000+; Val-Range6750 added in round 2); never a Table 6 test row.
     - callbacks.evaluation.DeterministicEvalCallback:
         eval_freq: 250000
         n_episodes: 500
         seed: 1000000
-        validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600]
+        validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
         val_episodes: 500
