@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ablations/ent01.yml)
+# hgg train run config (block used, from zoo_configs/ablations/r2_ent01.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 3000000
@@ -46,6 +46,7 @@ hgg/HypersonicGlide-v0:
       - Val-Range7000
       - Val-PV7
       - Val-Divert0.7-600
+      - Val-Range6750
       val_episodes: 500
       keep_checks: true
   - callbacks.monitor.ScenarioMonitorCallback:
@@ -57,10 +58,12 @@ hgg/HypersonicGlide-v0:
       n_episodes: 200
 
 # --- source file ---
-# # Ablation recipe 'ent01': base with an entropy bonus, ent_coef 0.01.
-# # Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
-# # Checks every 250k steps choose best/ by the training scenario and hgg's validation
-# # conditions only; the monitor logs three Table 6 rows and selects nothing.
+# # Round-2 recipe 'r2_ent01': ent01 (entropy bonus 0.01) with the round-2 validation conditions.
+# # Round 2 of the recipe study (docs/training.md): the validation conditions gain Val-Range6750,
+# # fixed before any round-2 run was flown; checks and recipes are then chosen by the training
+# # scenario and those four conditions only. The monitor logs three Table 6 rows and selects nothing.
+# #   hgg study --config zoo_configs/ablations/r2_ent01.yml --config zoo_configs/ablations/r2_freeze_ent01.yml \
+# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round2 --runs-dir runs/round2
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
@@ -96,7 +99,7 @@ hgg/HypersonicGlide-v0:
 #       eval_freq: 250000
 #       n_episodes: 500
 #       seed: 1000000
-#       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600]
+#       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
 #       val_episodes: 500
 #       keep_checks: true
 #   - callbacks.monitor.ScenarioMonitorCallback:
