@@ -17,6 +17,7 @@ __all__ = ["PACKAGE_DATA", "SHIPPED", "shipped_path"]
 #: what the build copies from ``models/`` into the package: folder name -> file patterns
 SHIPPED: dict[str, tuple[str, ...]] = {
     "ppo_lstm_optim": ("*",),
+    "ppo_lstm_wide": ("*",),  # beyond the paper's protocol: ranges of 6000-9500 km
     "lqr": ("*.npz",),
 }
 
