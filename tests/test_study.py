@@ -43,9 +43,12 @@ def _tiny_config(path: Path) -> Path:
 def test_validation_conditions_are_not_table6_rows_and_keep_the_seed_blocks() -> None:
     assert not set(VALIDATION_SCENARIOS) & set(TEST_SCENARIOS)
     names = list(SCENARIOS)
-    # appended after every named scenario, so the evaluation seed blocks of the others stay
-    assert names[-len(VALIDATION_SCENARIOS):] == list(VALIDATION_SCENARIOS)
+    # appended after every named scenario of the paper, so the evaluation seed blocks of the
+    # others stay; the wide-range training scenario came later still
     assert names.index("SN=1-E") == 15
+    assert names[16:16 + len(VALIDATION_SCENARIOS)] == list(VALIDATION_SCENARIOS)
+    assert names[16 + len(VALIDATION_SCENARIOS):] == ["Train-Range6000-9500"]
+    assert get_scenario("Val-Range6750").mission.range_m == 6750.0e3
     assert get_scenario("Val-Range7000").mission.range_m == 7000.0e3
     assert get_scenario("Val-PV7").randomisation.lift_var == pytest.approx(0.07)
     d = get_scenario("Val-Divert0.7-600").randomisation
