@@ -31,6 +31,22 @@ def _start(out: Path, workers: int) -> subprocess.Popen:
         start_new_session=True)  # its own process group, as a shell job has
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _compiled_kernel(tmp_path_factory) -> None:
+    """Fly two episodes first, so numba's cache holds the kernel before any signal is sent.
+
+    On a fresh machine the workers would otherwise spend their first ~15 s compiling it, and
+    a worker inside the compiler does not run its parent watcher until the compiler returns.
+    """
+    out = tmp_path_factory.mktemp("warm") / "run"
+    env = dict(os.environ, PYTHONPATH=str(TESTS))
+    subprocess.run(
+        [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "2",
+         "--workers", "1", "--controller", "test_evaluate:make_prop", "--out", str(out),
+         "--no-progress", "--trajectory", "none"],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300, check=True)
+
+
 def _stat(pid: int) -> list[str] | None:
     try:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
