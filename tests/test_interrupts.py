@@ -33,7 +33,7 @@ def _start(out: Path, workers: int) -> subprocess.Popen:
 
 @pytest.fixture(scope="module", autouse=True)
 def _compiled_kernel(tmp_path_factory) -> None:
-    """Fly two episodes first, so numba's cache holds the kernel before any signal is sent.
+    """Fly a few episodes on two workers first, so numba's cache holds the kernel before any signal is sent.
 
     On a fresh machine the workers would otherwise spend their first ~15 s compiling it, and
     a worker inside the compiler does not run its parent watcher until the compiler returns.
@@ -41,9 +41,9 @@ def _compiled_kernel(tmp_path_factory) -> None:
     out = tmp_path_factory.mktemp("warm") / "run"
     env = dict(os.environ, PYTHONPATH=str(TESTS))
     subprocess.run(
-        [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "2",
-         "--workers", "1", "--controller", "test_evaluate:make_prop", "--out", str(out),
-         "--no-progress", "--trajectory", "none"],
+        [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "40",
+         "--chunk-size", "20", "--workers", "2", "--controller", "test_evaluate:make_prop",
+         "--out", str(out), "--no-progress", "--trajectory", "none"],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=300, check=True)
 
 
@@ -123,7 +123,9 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path):
         time.sleep(1.0)
         os.kill(p.pid, signal.SIGKILL)  # the parent alone: no clean-up code can run
         p.wait(timeout=10)
-        assert _wait_gone(kids, 5.0) == []
+        # Usually well under a second. The bound allows for a worker still inside numba's
+        # compiler (a cold cache under a busy test run): its watcher runs when it returns.
+        assert _wait_gone(kids, 30.0) == []
     finally:
         if p.poll() is None:
             p.kill()
