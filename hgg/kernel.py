@@ -121,9 +121,11 @@ NP = 13
     C_H_LIM,
     C_VBONUS,
     C_VSIGMA,
+    C_MBONUS,
+    C_MSIGMA,
     C_PROFILE_N,
-) = range(41)
-NC = 41
+) = range(43)
+NC = 43
 """Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
 with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
 (ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""
@@ -202,11 +204,12 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     c[C_KHEAT] = sim.heating_coeff
     c[C_ENFORCE] = 1.0 if sim.enforce_constraints else 0.0
     # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim), and the
-    # optional terminal speed term (weight 0 by default).
+    # optional graded terminal speed and miss terms (weights 0 by default).
     rw = s.reward
     c[C_BETA], c[C_BONUS] = rw.ctrl_weight, rw.bonus
     c[C_R_LIM], c[C_H_LIM] = rw.bonus_miss_m, rw.bonus_alt_m
     c[C_VBONUS], c[C_VSIGMA] = rw.speed_bonus, rw.speed_sigma_mps
+    c[C_MBONUS], c[C_MSIGMA] = rw.miss_bonus, rw.miss_sigma_m
     if m.vref_profile:
         prof = load_profile(m.vref_profile)
         c[C_PROFILE_N] = prof.shape[0]
@@ -590,6 +593,9 @@ def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TR
                 if c[C_VBONUS] > 0.0:
                     dv = (x[S_V] - c[C_VTARG]) / c[C_VSIGMA]
                     reward += c[C_VBONUS] * math.exp(-dv * dv)
+                if c[C_MBONUS] > 0.0:
+                    dm = miss / c[C_MSIGMA]
+                    reward += c[C_MBONUS] * math.exp(-dm * dm)
         ex, ey, ez, nx, ny, nz = east_north(tlon, tlat)
         vx, vy, vz = unit_vector(x[S_THETA], x[S_PHI])
         xprev = np.empty(NX)

@@ -314,14 +314,16 @@ class Simulation:
 
 @dataclass(frozen=True)
 class Reward:
-    """The per-step reward of Eq. 20 (READING-NOTES.md), plus an optional terminal speed term.
+    """The per-step reward of Eq. 20 (READING-NOTES.md), plus optional graded terminal terms.
 
     r = exp(-|v_err|^2 / (0.1 V)^2) + ctrl_weight * |u| at every guidance step, plus
     ``bonus`` when the episode ends within ``bonus_miss_m`` and ``bonus_alt_m`` of the
-    target; the defaults are the paper's. The speed term is not in the paper (its default
-    weight is 0): with ``speed_bonus`` > 0, an episode that earns the bonus also earns
+    target; the defaults are the paper's. Two terms are not in the paper (their default
+    weights are 0). An episode that earns the bonus also earns
     ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``, so the terminal speed the
-    paper reports (Table 7, "V err") is scored as well as the miss.
+    paper reports (Table 7, "V err") is scored, and
+    ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)``, so the miss is graded inside the hit
+    radius, where Eq. 20 pays the same bonus for 10 m as for 900 m.
 
     Attributes:
         ctrl_weight: beta, the weight of the control-effort norm; negative, a penalty [-].
@@ -330,6 +332,8 @@ class Reward:
         bonus_alt_m: h_lim, the |altitude error| below which the bonus is paid [m].
         speed_bonus: weight of the terminal speed term; 0 leaves Eq. 20 as printed [-].
         speed_sigma_mps: width of the terminal speed term [m/s].
+        miss_bonus: weight of the graded terminal miss term; 0 leaves Eq. 20 as printed [-].
+        miss_sigma_m: width of the graded miss term [m].
     """
 
     ctrl_weight: float = -0.1
@@ -338,6 +342,8 @@ class Reward:
     bonus_alt_m: float = 1000.0
     speed_bonus: float = 0.0
     speed_sigma_mps: float = 50.0
+    miss_bonus: float = 0.0
+    miss_sigma_m: float = 150.0
 
     def __post_init__(self) -> None:
         _finite(self)
@@ -347,6 +353,8 @@ class Reward:
         _check(self.bonus_alt_m > 0, "Reward.bonus_alt_m must be positive")
         _check(self.speed_bonus >= 0, "Reward.speed_bonus must be >= 0")
         _check(self.speed_sigma_mps > 0, "Reward.speed_sigma_mps must be positive")
+        _check(self.miss_bonus >= 0, "Reward.miss_bonus must be >= 0")
+        _check(self.miss_sigma_m > 0, "Reward.miss_sigma_m must be positive")
 
 
 _SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation", "reward")

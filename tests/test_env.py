@@ -340,14 +340,16 @@ def test_base_env_is_deterministic():
     np.testing.assert_array_equal(o1, o2)
 
 
-def _final_approach(dist_m, speed, alt_above_target, overrides=None):
-    """Level flight due east along the equator towards a target ``dist_m`` ahead."""
+def _final_approach(dist_m, speed, alt_above_target, overrides=None, lat_off_m=0.0):
+    """Level flight due east along the equator towards a target ``dist_m`` ahead (and
+    ``lat_off_m`` north of the track)."""
     env = GlideEnv("Ideal", overrides=overrides, enforce_constraints=False)
     env.reset(seed=0)
     lon0, tlon = 0.3, 0.3 + dist_m / RE
     ep = env.episode.replace(
         state0=(RE + 25e3 + alt_above_target, lon0, 0.0, speed, 0.0, 0.0, 5 * D2R, 0.0),
-        target_lon=tlon, target_lat=0.0, divert_lon=tlon, divert_lat=0.0, v_init=speed)
+        target_lon=tlon, target_lat=lat_off_m / RE, divert_lon=tlon,
+        divert_lat=lat_off_m / RE, v_init=speed)
     env.set_episode(ep)
     for _ in range(100):
         obs, r, term, trunc, info = env.step(np.zeros(2))
@@ -393,6 +395,26 @@ def test_terminal_speed_term_pays_a_gaussian_of_the_speed_error_on_a_hit(speed):
     # a miss earns no speed term
     m0, _ = _final_approach(40e3, speed, 3000.0)
     m1, _ = _final_approach(40e3, speed, 3000.0, {"speed_bonus": 10.0})
+    assert m1 == m0
+
+
+@pytest.mark.parametrize("lat_off_m", [0.0, 120.0, 400.0])
+def test_graded_miss_term_pays_a_gaussian_of_the_miss_on_a_hit(lat_off_m):
+    """The optional miss term adds w exp(-(miss / sigma)^2) to a hit's last reward, nothing else.
+
+    The target sits ``lat_off_m`` north of the equatorial track, so the final miss is known by
+    hand to within the fine step: at least the offset, at most its hypotenuse with V * 0.05 s.
+    """
+    over = {"miss_bonus": 8.0, "miss_sigma_m": 200.0}
+    r0, info0 = _final_approach(40e3, 1500.0, 500.0, lat_off_m=lat_off_m)
+    r1, info1 = _final_approach(40e3, 1500.0, 500.0, over, lat_off_m=lat_off_m)
+    assert info1["success"] is True and info1["miss_m"] == info0["miss_m"]
+    miss = info1["miss_m"]
+    assert lat_off_m - 1.0 <= miss <= math.hypot(lat_off_m, 1500.0 * 0.05) + 1.0
+    assert r1 - r0 == pytest.approx(8.0 * math.exp(-(miss / 200.0) ** 2), rel=1e-9)
+    # an altitude miss earns no miss term
+    m0, _ = _final_approach(40e3, 1500.0, 3000.0, lat_off_m=lat_off_m)
+    m1, _ = _final_approach(40e3, 1500.0, 3000.0, over, lat_off_m=lat_off_m)
     assert m1 == m0
 
 

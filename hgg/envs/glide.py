@@ -68,9 +68,10 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     **Reward** (Eq. 20): ``exp(-|v_err|^2 / (0.1 V)^2) - 0.1 |u_clipped| + 20 * bonus``, where
     the bonus is paid when the episode terminates (not by a constraint violation) with miss
     < 1 km and |altitude error| < 1 km. These are the defaults of
-    :class:`~hgg.params.Reward` (the scenario's ``reward`` section), which can also add a
-    terminal speed term, ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)`` on a hit
-    (not in the paper; weight 0 unless set, e.g. ``overrides={"speed_bonus": 10.0}``).
+    :class:`~hgg.params.Reward` (the scenario's ``reward`` section), which can also add
+    graded terminal terms on a hit, ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``
+    and ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)`` (not in the paper; weights 0 unless
+    set, e.g. ``overrides={"speed_bonus": 10.0, "miss_bonus": 10.0}``).
 
     **Episode end**: *terminated* when altitude < 10 km, |heading error| > 90 deg (the vehicle
     has passed the target), or, with ``enforce_constraints``, when the heating rate exceeds
