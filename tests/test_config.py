@@ -37,7 +37,7 @@ def test_shipped_configs_load(name: str) -> None:
 
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
-    main, abl = load_config(MAIN), load_config(ROOT / "zoo_configs" / "ablations" / "r2_ent01.yml")
+    main, abl = load_config(MAIN), load_config(ROOT / "zoo_configs" / "ablations" / "r3_freeze1m.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):
@@ -46,6 +46,11 @@ def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750"]
     abl_ev = next(k for n, _c, k in abl.callbacks if n.endswith("DeterministicEvalCallback"))
     assert abl_ev["validation"] == ev["validation"]
+    # the same training callbacks, with the same settings (the freeze above all)
+    for name in ("TruncatedBPTTCallback", "KLServoCallback", "FreezeNormalizationCallback"):
+        got = [k for n, _c, k in main.callbacks if n.endswith(name)]
+        want = [k for n, _c, k in abl.callbacks if n.endswith(name)]
+        assert got == want and len(got) == 1, name
 
 
 @pytest.mark.parametrize(

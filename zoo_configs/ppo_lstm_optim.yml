@@ -1,15 +1,16 @@
 # The main recipe (make train, make study): RecurrentPPO (sb3-contrib) on the "Optim" scenario,
 # Table 5 network with an LSTM, truncated backpropagation through time (sequences of at most 16
 # guidance steps, each resumed from the recurrent state stored in the rollout;
-# callbacks/truncated_bptt.py), an entropy bonus of 0.01, 3M env steps.
+# callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
+# frozen after 1M env steps, 3M env steps.
 #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r2_ent01.yml, the recipe that round 2 of the
+# Its settings are those of zoo_configs/ablations/r3_freeze1m.yml, the recipe that round 3 of the
 # ablation (docs/training.md) chose by the Optim checks and hgg's validation conditions alone:
-# every seed reached the Optim bar, which no other round-2 recipe did. (Round 1 chose the same
-# training settings, as ent01.) That file also logs three Table 6 rows while training
-# (selecting nothing) and keeps every check's policy.
+# every seed reached the Optim bar, and its worst seed held the validation conditions best
+# (99.65 % against round 2's r2_ent01 at 94.05 %). That file also logs three Table 6 rows while
+# training (selecting nothing) and keeps every check's policy.
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then the worst success over the check and the validation conditions.
 # The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
@@ -51,6 +52,10 @@ hgg/HypersonicGlide-v0:
     - callbacks.episode_stats.EpisodeStatsCallback
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+    # VecNormalize's running statistics stop after 1M steps: the network's inputs then stop
+    # narrowing onto the nominal flights, and off-nominal starts (shorter ranges) stay within
+    # what the policy learnt over (docs/training.md, rounds 2 and 3).
+    - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 1000000}
     # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
     # condition (seeds 5,000,000+; Val-Range6750 added in round 2); never a Table 6 test row.
     - callbacks.evaluation.DeterministicEvalCallback:
