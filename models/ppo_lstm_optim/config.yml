@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ablations/r2_ent01.yml)
+# hgg train run config (block used, from zoo_configs/ablations/r3_freeze1m.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 3000000
@@ -38,6 +38,8 @@ hgg/HypersonicGlide-v0:
   - callbacks.kl_servo.KLServoCallback:
       kl_target: 0.02
       lr_factor_max: 1.0
+  - callbacks.freeze_norm.FreezeNormalizationCallback:
+      after_steps: 1000000
   - callbacks.evaluation.DeterministicEvalCallback:
       eval_freq: 250000
       n_episodes: 500
@@ -58,12 +60,12 @@ hgg/HypersonicGlide-v0:
       n_episodes: 200
 
 # --- source file ---
-# # Round-2 recipe 'r2_ent01': ent01 (entropy bonus 0.01) with the round-2 validation conditions.
-# # Round 2 of the recipe study (docs/training.md): the validation conditions gain Val-Range6750,
-# # fixed before any round-2 run was flown; checks and recipes are then chosen by the training
-# # scenario and those four conditions only. The monitor logs three Table 6 rows and selects nothing.
-# #   hgg study --config zoo_configs/ablations/r2_ent01.yml --config zoo_configs/ablations/r2_freeze_ent01.yml \
-# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round2 --runs-dir runs/round2
+# # Round-3 recipe 'r3_freeze1m': r2_freeze_ent01 with the statistics frozen after 1M steps, not 500k.
+# # Round 3 of the recipe study (docs/training.md): same validation conditions and rule as round 2,
+# # fixed before round 2 was flown. Round 2's r2_freeze_ent01 generalised on every seed but one seed
+# # missed the Optim bar; a later freeze lets the statistics see a more accurate policy first.
+# #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r3_freeze_grade.yml \
+# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round3 --runs-dir runs/round3
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
@@ -95,6 +97,7 @@ hgg/HypersonicGlide-v0:
 #   - callbacks.episode_stats.EpisodeStatsCallback
 #   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
 #   - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+#   - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 1000000}
 #   - callbacks.evaluation.DeterministicEvalCallback:
 #       eval_freq: 250000
 #       n_episodes: 500
