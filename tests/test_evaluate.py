@@ -45,6 +45,27 @@ def make_prop(_path=None):
     return PropController()
 
 
+class MarkedPropController(PropController):
+    """The stand-in, which also touches ``$HGG_TEST_FLYING/<pid>`` once it has flown a step.
+
+    Its second ``act`` comes after the first kernel step, so by then this process has the
+    kernel compiled: a test can send its signal while episodes are being flown, whatever
+    the machine's load or the state of numba's cache.
+    """
+
+    calls = 0
+
+    def act(self, obs, env, episode_start):
+        self.calls += 1
+        if self.calls == 2 and os.environ.get("HGG_TEST_FLYING"):
+            Path(os.environ["HGG_TEST_FLYING"], str(os.getpid())).touch()
+        return super().act(obs, env, episode_start)
+
+
+def make_marked_prop(_path=None):
+    return MarkedPropController()
+
+
 def make_wrong(_path=None):
     return WrongObsController()
 

@@ -18,33 +18,35 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc to find the worker processes")
 
 
-def _start(out: Path, workers: int) -> subprocess.Popen:
+def _start(out: Path, workers: int, flying: Path) -> subprocess.Popen:
     # Far more episodes than the test waits for, in small chunks, with a torch-free
-    # stand-in controller, so the signal lands while chunks are being flown.
-    env = dict(os.environ, PYTHONPATH=str(TESTS))
+    # stand-in controller, so the signal lands while chunks are being flown. The stand-in
+    # touches flying/<pid> in each process that flies once its kernel is compiled.
+    env = dict(os.environ, PYTHONPATH=str(TESTS), HGG_TEST_FLYING=str(flying))
     env.pop("HGG_DEBUG", None)
     return subprocess.Popen(
         [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "50000",
          "--chunk-size", "20", "--workers", str(workers), "--controller",
-         "test_evaluate:make_prop", "--out", str(out), "--no-progress", "--trajectory", "none"],
+         "test_evaluate:make_marked_prop", "--out", str(out), "--no-progress",
+         "--trajectory", "none"],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True)  # its own process group, as a shell job has
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _compiled_kernel(tmp_path_factory) -> None:
-    """Fly a few episodes on two workers first, so numba's cache holds the kernel before any signal is sent.
+def _wait_flying(p: subprocess.Popen, flying: Path, n: int, timeout: float = 240.0) -> None:
+    """Wait until ``n`` processes fly episodes: past imports and numba's compiler.
 
-    On a fresh machine the workers would otherwise spend their first ~15 s compiling it, and
-    a worker inside the compiler does not run its parent watcher until the compiler returns.
+    A process inside the compiler runs no Python until the compiler returns, so it can act
+    on no signal; on a fresh machine, or when parallel tests race on numba's cache index,
+    that can take tens of seconds under load. The tests time the signal, not the compiler.
     """
-    out = tmp_path_factory.mktemp("warm") / "run"
-    env = dict(os.environ, PYTHONPATH=str(TESTS))
-    subprocess.run(
-        [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "40",
-         "--chunk-size", "20", "--workers", "2", "--controller", "test_evaluate:make_prop",
-         "--out", str(out), "--no-progress", "--trajectory", "none"],
-        cwd=ROOT, env=env, capture_output=True, text=True, timeout=300, check=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        assert p.poll() is None, p.communicate()
+        if len(list(flying.iterdir())) >= n:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"fewer than {n} processes were flying after {timeout} s")
 
 
 def _stat(pid: int) -> list[str] | None:
@@ -91,12 +93,13 @@ def _wait_gone(pids: list[int], timeout: float) -> list[int]:
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_ctrl_c_ends_eval_within_2_s_with_130(tmp_path, workers):
-    out = tmp_path / "run"
-    p = _start(out, workers)
+def test_ctrl_c_ends_eval_within_2_s_with_130(tmp_path, tmp_path_factory, workers):
+    out, flying = tmp_path / "run", tmp_path_factory.mktemp("flying")
+    p = _start(out, workers, flying)
     try:
         kids = _wait_for_workers(p, workers) if workers > 1 else []
-        time.sleep(3.0)  # well into the episodes (imports and the first chunks are done)
+        _wait_flying(p, flying, workers)  # in the parent (1) or in every worker (2)
+        time.sleep(0.5)
         assert p.poll() is None
         t0 = time.monotonic()
         os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
@@ -115,17 +118,15 @@ def test_ctrl_c_ends_eval_within_2_s_with_130(tmp_path, workers):
     assert _wait_gone(kids, 2.0) == []
 
 
-def test_workers_exit_when_the_parent_is_killed(tmp_path):
-    out = tmp_path / "run"
-    p = _start(out, 2)
+def test_workers_exit_when_the_parent_is_killed(tmp_path, tmp_path_factory):
+    out, flying = tmp_path / "run", tmp_path_factory.mktemp("flying")
+    p = _start(out, 2, flying)
     try:
         kids = _wait_for_workers(p, 2)
-        time.sleep(1.0)
+        _wait_flying(p, flying, 2)
         os.kill(p.pid, signal.SIGKILL)  # the parent alone: no clean-up code can run
         p.wait(timeout=10)
-        # Usually well under a second. The bound allows for a worker still inside numba's
-        # compiler (a cold cache under a busy test run): its watcher runs when it returns.
-        assert _wait_gone(kids, 30.0) == []
+        assert _wait_gone(kids, 5.0) == []
     finally:
         if p.poll() is None:
             p.kill()
