@@ -1,0 +1,53 @@
+# Round-5 recipe 'r5_freeze_grade_4m': r3_freeze_grade (statistics frozen after 500k steps, graded
+# terminal terms 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit) trained for 4M env
+# steps instead of 3M; the learning rate then falls linearly to 0 over 4M. Round 3's r3_freeze_grade
+# learnt both the accuracy and the speed on two seeds of three, and its third seed was still
+# improving at 3M steps. Round 5 of the recipe study (docs/training.md): same validation
+# conditions and rule as round 2.
+#   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r5_freeze_grade_4m.yml \
+#       --seeds 0,1,2 --episodes 2000 --out docs/study/round5 --runs-dir runs/round5
+# Exponent numbers need a dot and a signed exponent (1.0e-3).
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 4000000
+  policy: hgg.policies.FusedLstmPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: lin_1.5e-3
+  clip_range: 0.2
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch:
+      pi: [20]
+      vf: [5]
+    activation_fn: tanh
+  env_kwargs:
+    scenario: Optim
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
+  callback:
+  - callbacks.episode_stats.EpisodeStatsCallback
+  - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+  - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+  - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
+  - callbacks.evaluation.DeterministicEvalCallback:
+      eval_freq: 250000
+      n_episodes: 500
+      seed: 1000000
+      validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+      val_episodes: 500
+      keep_checks: true
+  - callbacks.monitor.ScenarioMonitorCallback:
+      scenarios: [Short, PV=10, Divert=1.0-480]
+      eval_freq: 250000
+      n_episodes: 200
