@@ -30,7 +30,26 @@ def _start(out: Path, workers: int, flying: Path) -> subprocess.Popen:
          "test_evaluate:make_marked_prop", "--out", str(out), "--no-progress",
          "--trajectory", "none"],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)  # its own process group, as a shell job has
+        start_new_session=True,  # its own process group, as a shell job has
+        preexec_fn=_as_from_a_terminal)
+
+
+def _as_from_a_terminal() -> None:
+    """In the child before exec: SIGINT handled by default and not blocked, as a terminal job has.
+
+    A child inherits an ignored or blocked SIGINT from its parent, and Python then installs
+    no Ctrl-C handler (a background job of a shell is meant to ignore Ctrl-C). Some tests of
+    the suite run in processes whose SIGINT state is not the default; the runs here model a
+    command typed at a terminal.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def _sigint_state(pid: int) -> str:
+    """The SigBlk and SigIgn lines of /proc/<pid>/status, for a failure message."""
+    lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    return "; ".join(ln for ln in lines if ln.startswith(("SigBlk", "SigIgn")))
 
 
 def _wait_flying(p: subprocess.Popen, flying: Path, n: int, timeout: float = 240.0) -> None:
@@ -101,6 +120,9 @@ def test_ctrl_c_ends_eval_within_2_s_with_130(tmp_path, tmp_path_factory, worker
         _wait_flying(p, flying, workers)  # in the parent (1) or in every worker (2)
         time.sleep(0.5)
         assert p.poll() is None
+        # bit 2 (value 2) of the masks is SIGINT: neither blocked nor ignored in the run
+        for field in _sigint_state(p.pid).split("; "):
+            assert int(field.split()[1], 16) & 2 == 0, (field, f"pytest: {_sigint_state(os.getpid())}")
         t0 = time.monotonic()
         os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
         _, err = p.communicate(timeout=30)
