@@ -46,18 +46,18 @@ def _as_from_a_terminal() -> None:
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-def _sigint_state(pid: int) -> str:
-    """The SigBlk and SigIgn lines of /proc/<pid>/status, for a failure message."""
-    lines = Path(f"/proc/{pid}/status").read_text().splitlines()
-    return "; ".join(ln for ln in lines if ln.startswith(("SigBlk", "SigIgn")))
+def _sigint_masks(pid: int) -> dict[str, int]:
+    """The SigBlk and SigIgn masks of /proc/<pid>/status (bit value 2 is SIGINT)."""
+    fields = (ln.split() for ln in Path(f"/proc/{pid}/status").read_text().splitlines())
+    return {f[0].rstrip(":"): int(f[1], 16) for f in fields if f and f[0] in ("SigBlk:", "SigIgn:")}
 
 
 def _wait_flying(p: subprocess.Popen, flying: Path, n: int, timeout: float = 240.0) -> None:
     """Wait until ``n`` processes fly episodes: past imports and numba's compiler.
 
     A process inside the compiler runs no Python until the compiler returns, so it can act
-    on no signal; on a fresh machine, or when parallel tests race on numba's cache index,
-    that can take tens of seconds under load. The tests time the signal, not the compiler.
+    on no signal; on a fresh machine under load that can take tens of seconds. The tests
+    time the signal, not the compiler.
     """
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
@@ -120,9 +120,10 @@ def test_ctrl_c_ends_eval_within_2_s_with_130(tmp_path, tmp_path_factory, worker
         _wait_flying(p, flying, workers)  # in the parent (1) or in every worker (2)
         time.sleep(0.5)
         assert p.poll() is None
-        # bit 2 (value 2) of the masks is SIGINT: neither blocked nor ignored in the run
-        for field in _sigint_state(p.pid).split("; "):
-            assert int(field.split()[1], 16) & 2 == 0, (field, f"pytest: {_sigint_state(os.getpid())}")
+        # SIGINT neither blocked nor ignored in the run
+        masks = _sigint_masks(p.pid)
+        assert len(masks) == 2 and all(m & 2 == 0 for m in masks.values()), \
+            (masks, "pytest:", _sigint_masks(os.getpid()))
         t0 = time.monotonic()
         os.killpg(p.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
         _, err = p.communicate(timeout=30)
