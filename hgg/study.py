@@ -38,6 +38,7 @@ from typing import Any
 
 import pandas as pd
 
+from hgg.interrupts import signals_deferred
 from hgg.io_utils import read_jsonl
 
 __all__ = ["STUDY_COLUMNS", "TARGETS", "add_arguments", "parse_seeds", "render_page", "run",
@@ -413,27 +414,33 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
     failed: list[str] = []
     pool = cf.ProcessPoolExecutor(n_workers, mp_context=mp.get_context("spawn"))
     try:
-        futs = {pool.submit(_job_entry, j, *args): j for j in todo}
-        pending = set(futs)
-        while pending:
-            for f, j in futs.items():
-                if f.running():
-                    state.setdefault(j, "training")
-            display.update(state)
-            done, pending = cf.wait(pending, timeout=2.0, return_when=cf.FIRST_COMPLETED)
-            for f in done:
-                job = futs[f]
-                exc = f.exception()
-                if isinstance(exc, KeyboardInterrupt):
-                    raise exc
-                if exc is not None:
-                    # One job's failure must not lose the others: report it, go on.
-                    state[job] = "failed"
-                    failed.append(f"{job.name} seed {job.seed}: {type(exc).__name__}: {exc}")
-                    print(f"hgg study: {failed[-1]}", file=sys.stderr, flush=True)
-                    continue
-                state[job] = "done"
-                finished(job, f.result())
+        # Signals are acted on between waits, never inside one (see hgg.interrupts).
+        with signals_deferred() as check:
+            futs = {pool.submit(_job_entry, j, *args): j for j in todo}
+            pending = set(futs)
+            shown = -math.inf
+            while pending:
+                check()
+                if time.monotonic() - shown >= 2.0:  # the display reads each run's files
+                    shown = time.monotonic()
+                    for f, j in futs.items():
+                        if f.running():
+                            state.setdefault(j, "training")
+                    display.update(state)
+                done, pending = cf.wait(pending, timeout=0.5, return_when=cf.FIRST_COMPLETED)
+                for f in done:
+                    job = futs[f]
+                    exc = f.exception()
+                    if isinstance(exc, KeyboardInterrupt):
+                        raise exc
+                    if exc is not None:
+                        # One job's failure must not lose the others: report it, go on.
+                        state[job] = "failed"
+                        failed.append(f"{job.name} seed {job.seed}: {type(exc).__name__}: {exc}")
+                        print(f"hgg study: {failed[-1]}", file=sys.stderr, flush=True)
+                        continue
+                    state[job] = "done"
+                    finished(job, f.result())
     except BaseException:
         # Jobs already queued to a worker must not start (the flag), and the running ones
         # stop as on Ctrl-C, each saving a checkpoint; then wait for them.

@@ -8,6 +8,7 @@ dies, so that a killed evaluation leaves no process behind.
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
 import pickle
 import signal
@@ -21,12 +22,17 @@ from typing import Any
 
 from hgg.evaluation.chunk import run_chunk
 from hgg.evaluation.controllers import ControllerSpec, check_controller
+from hgg.interrupts import signals_deferred
 from hgg.params import Scenario
 
 __all__ = ["run_processes", "run_ray", "worker_chunk", "worker_init"]
 
 PARENT_POLL_S = 0.5
 """How often a worker checks that its parent still lives."""
+IN_FLIGHT_PER_WORKER = 2
+"""Chunks submitted per worker at a time: one being flown, one queued behind it."""
+WAIT_S = 0.1
+"""Longest wait between two looks for Ctrl-C or SIGTERM, in seconds."""
 
 _WORKER_CONTROLLERS: dict[str, Any] = {}
 
@@ -132,24 +138,38 @@ def _sigint_blocked() -> Iterator[None]:
 
 def run_processes(controller: Any, tasks: list[Any], seed: int, workers: int, bars: list[Any],
                    results: dict[Any, Any]) -> None:
-    """Fly ``tasks`` on ``workers`` spawned processes, filling ``results`` as chunks end."""
+    """Fly ``tasks`` on ``workers`` spawned processes, filling ``results`` as chunks end.
+
+    At most ``IN_FLIGHT_PER_WORKER * workers`` chunks are submitted at a time, so that each
+    wait looks at a few futures rather than at thousands; Ctrl-C and SIGTERM are acted on
+    between waits (:func:`hgg.interrupts.signals_deferred`).
+    """
     import multiprocessing as mp
 
     pay = payload(controller)
     ctx = mp.get_context("spawn")  # fork is unsafe with numba/torch thread pools
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=worker_init,
                                initargs=(pay, os.getpid()))
+    queue = iter(tasks)
+    pending: dict[Any, tuple[int, int, int]] = {}
+
+    def top_up() -> None:
+        for k, s, a, n in itertools.islice(queue, workers * IN_FLIGHT_PER_WORKER - len(pending)):
+            pending[pool.submit(worker_chunk, pay, s, a, n, seed)] = (k, a, n)
+
     finished = False
     try:
-        with _sigint_blocked():  # the workers are started here and inherit the mask
-            pending = {pool.submit(worker_chunk, pay, s, a, n, seed): (k, a, n)
-                       for k, s, a, n in tasks}
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                k, a, n = pending.pop(fut)
-                results[(k, a)] = fut.result()
-                bars[k].update(n)
+        with signals_deferred() as check:
+            with _sigint_blocked():  # the workers are started here and inherit the mask
+                top_up()
+            while pending:
+                check()
+                done, _ = wait(pending, timeout=WAIT_S, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    k, a, n = pending.pop(fut)
+                    results[(k, a)] = fut.result()
+                    bars[k].update(n)
+                top_up()
         finished = True
     finally:
         if finished:

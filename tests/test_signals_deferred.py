@@ -1,0 +1,103 @@
+"""hgg.interrupts.signals_deferred: signals held until a safe point, then handed back."""
+
+from __future__ import annotations
+
+import signal
+import threading
+
+import pytest
+
+from hgg.interrupts import signals_deferred
+
+
+class Boom(Exception):
+    pass
+
+
+def _boom(signum, _frame):
+    raise Boom(signum)
+
+
+@pytest.fixture
+def sigterm_raises_boom():
+    old = signal.signal(signal.SIGTERM, _boom)
+    yield
+    signal.signal(signal.SIGTERM, old)
+
+
+def test_ctrl_c_waits_for_check_then_raises_keyboard_interrupt():
+    before = signal.getsignal(signal.SIGINT)
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with signals_deferred() as check:
+            signal.raise_signal(signal.SIGINT)
+            reached.append("after the signal")  # not raised in the middle of the work
+            check()
+            reached.append("after check")
+    assert reached == ["after the signal"]
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_check_without_a_signal_does_nothing(sigterm_raises_boom):
+    with signals_deferred() as check:
+        check()
+        check()
+    assert signal.getsignal(signal.SIGTERM) is _boom
+
+
+def test_sigterm_goes_to_the_previous_python_handler(sigterm_raises_boom):
+    with pytest.raises(Boom) as info:
+        with signals_deferred() as check:
+            signal.raise_signal(signal.SIGTERM)
+            check()
+    assert info.value.args == (signal.SIGTERM,)
+    assert signal.getsignal(signal.SIGTERM) is _boom
+
+
+def test_a_signal_after_the_last_check_is_delivered_on_leaving():
+    with pytest.raises(KeyboardInterrupt):
+        with signals_deferred():
+            signal.raise_signal(signal.SIGINT)
+
+
+def test_a_signal_while_the_block_raises_is_not_lost():
+    with pytest.raises(KeyboardInterrupt) as info:
+        with signals_deferred():
+            signal.raise_signal(signal.SIGINT)
+            raise RuntimeError("the work failed")
+    assert isinstance(info.value.__context__, RuntimeError)
+
+
+def test_only_the_first_signal_is_delivered(sigterm_raises_boom):
+    with pytest.raises(KeyboardInterrupt):
+        with signals_deferred() as check:
+            signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGTERM)
+            check()
+    assert signal.getsignal(signal.SIGTERM) is _boom
+
+
+def test_an_ignored_signal_stays_ignored():
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with signals_deferred() as check:
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            signal.raise_signal(signal.SIGINT)
+            check()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def test_outside_the_main_thread_nothing_changes():
+    seen, here = [], signal.getsignal(signal.SIGINT)
+
+    def body():
+        with signals_deferred() as check:
+            seen.append(signal.getsignal(signal.SIGINT))
+            check()
+
+    t = threading.Thread(target=body)
+    t.start()
+    t.join()
+    assert seen == [here]
