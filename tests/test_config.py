@@ -37,7 +37,8 @@ def test_shipped_configs_load(name: str) -> None:
 
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
-    main, abl = load_config(MAIN), load_config(ROOT / "zoo_configs" / "ablations" / "r3_freeze1m.yml")
+    main = load_config(MAIN)
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r5_freeze_grade_4m.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):

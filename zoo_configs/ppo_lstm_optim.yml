@@ -2,14 +2,14 @@
 # Table 5 network with an LSTM, truncated backpropagation through time (sequences of at most 16
 # guidance steps, each resumed from the recurrent state stored in the rollout;
 # callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
-# frozen after 1M env steps, 3M env steps.
+# frozen after 500k env steps, graded terminal terms on a hit, 4M env steps.
 #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r3_freeze1m.yml, the recipe that round 3 of the
-# ablation (docs/training.md) chose by the Optim checks and hgg's validation conditions alone:
-# every seed reached the Optim bar, and its worst seed held the validation conditions best
-# (99.65 % against round 2's r2_ent01 at 94.05 %). That file also logs three Table 6 rows while
+# Its settings are those of zoo_configs/ablations/r5_freeze_grade_4m.yml, the recipe that round 5
+# of the ablation (docs/training.md) chose by the Optim checks and hgg's validation conditions
+# alone: every seed reached the Optim bar, and its worst seed held the validation conditions best
+# (99.95 % against round 3's r3_freeze1m at 99.65 %). That file also logs three Table 6 rows while
 # training (selecting nothing) and keeps every check's policy.
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then the worst success over the check and the validation conditions.
@@ -20,7 +20,7 @@
 # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 3000000
+  n_timesteps: 4000000
   policy: hgg.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
@@ -47,15 +47,20 @@ hgg/HypersonicGlide-v0:
     critic_hidden_size: 21
     net_arch: {pi: [20], vf: [5]}
     activation_fn: tanh
-  env_kwargs: {scenario: Optim}
+  # Beside Eq. 20's terminal bonus, two graded terms paid on a hit (hgg.params.Reward):
+  # 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2). Eq. 20 pays the same for a 10 m and a
+  # 900 m miss and barely shapes the arrival speed; these terms do (docs/training.md, round 3).
+  env_kwargs:
+    scenario: Optim
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
-    # VecNormalize's running statistics stop after 1M steps: the network's inputs then stop
+    # VecNormalize's running statistics stop after 500k steps: the network's inputs then stop
     # narrowing onto the nominal flights, and off-nominal starts (shorter ranges) stay within
-    # what the policy learnt over (docs/training.md, rounds 2 and 3).
-    - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 1000000}
+    # what the policy learnt over (docs/training.md, rounds 2, 3 and 5).
+    - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
     # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
     # condition (seeds 5,000,000+; Val-Range6750 added in round 2); never a Table 6 test row.
     - callbacks.evaluation.DeterministicEvalCallback:
