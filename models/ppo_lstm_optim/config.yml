@@ -1,7 +1,7 @@
-# hgg train run config (block used, from zoo_configs/ablations/r3_freeze1m.yml)
+# hgg train run config (block used, from zoo_configs/ablations/r5_freeze_grade_4m.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 3000000
+  n_timesteps: 4000000
   policy: hgg.policies.FusedLstmPolicy
   normalize:
     norm_obs: true
@@ -31,6 +31,11 @@ hgg/HypersonicGlide-v0:
     activation_fn: tanh
   env_kwargs:
     scenario: Optim
+    overrides:
+      miss_bonus: 10.0
+      miss_sigma_m: 150.0
+      speed_bonus: 5.0
+      speed_sigma_mps: 50.0
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -39,7 +44,7 @@ hgg/HypersonicGlide-v0:
       kl_target: 0.02
       lr_factor_max: 1.0
   - callbacks.freeze_norm.FreezeNormalizationCallback:
-      after_steps: 1000000
+      after_steps: 500000
   - callbacks.evaluation.DeterministicEvalCallback:
       eval_freq: 250000
       n_episodes: 500
@@ -60,16 +65,18 @@ hgg/HypersonicGlide-v0:
       n_episodes: 200
 
 # --- source file ---
-# # Round-3 recipe 'r3_freeze1m': r2_freeze_ent01 with the statistics frozen after 1M steps, not 500k.
-# # Round 3 of the recipe study (docs/training.md): same validation conditions and rule as round 2,
-# # fixed before round 2 was flown. Round 2's r2_freeze_ent01 generalised on every seed but one seed
-# # missed the Optim bar; a later freeze lets the statistics see a more accurate policy first.
-# #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r3_freeze_grade.yml \
-# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round3 --runs-dir runs/round3
+# # Round-5 recipe 'r5_freeze_grade_4m': r3_freeze_grade (statistics frozen after 500k steps, graded
+# # terminal terms 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit) trained for 4M env
+# # steps instead of 3M; the learning rate then falls linearly to 0 over 4M. Round 3's r3_freeze_grade
+# # learnt both the accuracy and the speed on two seeds of three, and its third seed was still
+# # improving at 3M steps. Round 5 of the recipe study (docs/training.md): same validation
+# # conditions and rule as round 2.
+# #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r5_freeze_grade_4m.yml \
+# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round5 --runs-dir runs/round5
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
-#   n_timesteps: 3000000
+#   n_timesteps: 4000000
 #   policy: hgg.policies.FusedLstmPolicy
 #   normalize: {norm_obs: true, norm_reward: true}
 #   n_steps: 256
@@ -92,12 +99,14 @@ hgg/HypersonicGlide-v0:
 #       pi: [20]
 #       vf: [5]
 #     activation_fn: tanh
-#   env_kwargs: {scenario: Optim}
+#   env_kwargs:
+#     scenario: Optim
+#     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
 #   callback:
 #   - callbacks.episode_stats.EpisodeStatsCallback
 #   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
 #   - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
-#   - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 1000000}
+#   - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
 #   - callbacks.evaluation.DeterministicEvalCallback:
 #       eval_freq: 250000
 #       n_episodes: 500
