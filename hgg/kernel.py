@@ -123,9 +123,10 @@ NP = 13
     C_VSIGMA,
     C_MBONUS,
     C_MSIGMA,
+    C_VFRAME,
     C_PROFILE_N,
-) = range(43)
-NC = 43
+) = range(44)
+NC = 44
 """Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
 with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
 (ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""
@@ -210,6 +211,7 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     c[C_R_LIM], c[C_H_LIM] = rw.bonus_miss_m, rw.bonus_alt_m
     c[C_VBONUS], c[C_VSIGMA] = rw.speed_bonus, rw.speed_sigma_mps
     c[C_MBONUS], c[C_MSIGMA] = rw.miss_bonus, rw.miss_sigma_m
+    c[C_VFRAME] = 1.0 if sim.velocity_error_frame == "track" else 0.0
     if m.vref_profile:
         prof = load_profile(m.vref_profile)
         c[C_PROFILE_N] = prof.shape[0]
@@ -344,12 +346,25 @@ def _tracking_error(x, c, d, psi_err):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _to_track(ve, vn, psi_ref):  # type: ignore[no-untyped-def]
+    """East/north components to (along, left of) a track of heading ``psi_ref`` (from east,
+    counter-clockwise) [same unit as the inputs]."""
+    cp, sp = math.cos(psi_ref), math.sin(psi_ref)
+    return ve * cp + vn * sp, -ve * sp + vn * cp
+
+
+@jit
 def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward."""
     tlon, tlat = _target(p, t_s)
     d, psi_err, _gerr, h_err, ve, vn, vu = _geometry(x, p, c, tlon, tlat)
     if c[C_PROFILE_N] > 0:
         psi_err, ve, vn, vu = _tracking_error(x, c, d, psi_err)
+    if c[C_VFRAME] > 0.5:
+        # Along and across the reference track instead of east and north: a rotation by the
+        # reference heading psi_ref = psi - psi_err, so |v_err| and the reward are unchanged,
+        # and the same error reads the same whichever way the flight points.
+        ve, vn = _to_track(ve, vn, x[S_PSI] - psi_err)
     raw = (ve, vn, vu, d, x[S_V], psi_err, h_err, x[S_ALPHA], x[S_SIGMA])
     for j in range(NOBS):
         out[j] = raw[j] * (1.0 + onoise[j])

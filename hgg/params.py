@@ -29,7 +29,17 @@ __all__ = [
     "ParameterError",
     "apply_overrides",
     "parameter_names",
+    "observation_settings",
+    "OBSERVATION_FIELDS",
+    "VELOCITY_ERROR_FRAMES",
 ]
+
+VELOCITY_ERROR_FRAMES = ("enu", "track")
+"""Values of :attr:`Simulation.velocity_error_frame`."""
+
+OBSERVATION_FIELDS = ("velocity_error_frame",)
+"""Scenario fields that change what the observation means rather than the flight: a policy
+must fly every scenario with the values it was trained with."""
 
 
 class ParameterError(ValueError):
@@ -281,6 +291,11 @@ class Simulation:
         heating_coeff: the constant k of Qdot = k sqrt(rho) V^3.13 (SI inputs, W/m^2).
         enforce_constraints: True (training): a path-constraint violation ends the episode.
             False (testing, paper Sec. V): violations are only recorded.
+        velocity_error_frame: frame of observation elements 0-2, the velocity-field error:
+            ``"enu"`` (default) east, north, up at the vehicle; ``"track"`` along the
+            reference track, to its left, up. A policy reads the frame it was trained on, so
+            evaluation applies a policy's own frame to every scenario it flies
+            (:func:`observation_settings`).
     """
 
     dt_s: float = 1.0
@@ -294,10 +309,14 @@ class Simulation:
     load_max_mps2: float = 7 * 9.81
     heating_coeff: float = 1.65e-4
     enforce_constraints: bool = True
+    velocity_error_frame: str = "enu"
 
     def __post_init__(self) -> None:
         _finite(self)
         _check(self.dt_s > 0, "Simulation.dt_s must be positive")
+        _check(self.velocity_error_frame in VELOCITY_ERROR_FRAMES,
+               f"Simulation.velocity_error_frame must be one of {', '.join(VELOCITY_ERROR_FRAMES)}, "
+               f"got {self.velocity_error_frame!r}")
         _check(
             isinstance(self.fine_factor, int) and self.fine_factor >= 1,
             "Simulation.fine_factor must be a positive integer",
@@ -491,3 +510,9 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any] | None) -> 
         s: dataclasses.replace(getattr(scenario, s), **kw) for s, kw in per_section.items()
     }
     return dataclasses.replace(scenario, name=new_name, **parts)
+
+
+def observation_settings(scenario: Scenario) -> dict[str, Any]:
+    """The :data:`OBSERVATION_FIELDS` of a scenario, as ``{name: value}`` overrides."""
+    sections = parameter_names()
+    return {name: getattr(getattr(scenario, sections[name]), name) for name in OBSERVATION_FIELDS}

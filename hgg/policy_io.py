@@ -68,6 +68,9 @@ class PolicyController:
         clip_obs: normalised observations are clipped to +-clip_obs.
         epsilon: added to the variance before the square root.
         name: label used in reports.
+        observation: the observation settings it was trained with
+            (:func:`hgg.params.observation_settings`); every scenario it flies gets them
+            (:func:`hgg.scenarios.scenario_for`). ``None``: the defaults.
     """
 
     def __init__(
@@ -78,8 +81,10 @@ class PolicyController:
         clip_obs: float = 10.0,
         epsilon: float = 1e-8,
         name: str = "meta-RL",
+        observation: dict[str, Any] | None = None,
     ) -> None:
         self.policy = policy
+        self.observation = _check_observation(observation or {}, name)
         self.policy.set_training_mode(False)
         self.name = name
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
@@ -123,6 +128,35 @@ class PolicyController:
 
 
 # -- export / load ---------------------------------------------------------------------------
+def _check_observation(obs: Any, where: Any) -> dict[str, Any]:
+    """Validated observation settings (``{field: value}``, fields of OBSERVATION_FIELDS)."""
+    from hgg.params import OBSERVATION_FIELDS, ParameterError, Scenario
+
+    if not isinstance(obs, dict) or any(k not in OBSERVATION_FIELDS for k in obs):
+        raise PolicyLoadError(
+            f"{where}: observation settings must map {', '.join(OBSERVATION_FIELDS)} to values, "
+            f"got {obs!r}")
+    try:
+        Scenario().replace(**obs)
+    except ParameterError as exc:
+        raise PolicyLoadError(f"{where}: bad observation settings: {exc}") from None
+    return dict(obs)
+
+
+def _training_observation(model: Any) -> dict[str, Any]:
+    """The observation settings of the env a model trains in (defaults if it has none)."""
+    from hgg.params import observation_settings
+
+    env = model.get_env() if hasattr(model, "get_env") else None
+    try:
+        scenario = env.get_attr("scenario")[0] if env is not None else None
+    except (AttributeError, IndexError):
+        scenario = None
+    from hgg.params import Scenario
+
+    return observation_settings(scenario) if isinstance(scenario, Scenario) else {}
+
+
 def _plain(value: Any) -> Any:
     """A JSON-able form of policy keyword arguments (classes become dotted paths)."""
     if isinstance(value, dict):
@@ -158,6 +192,9 @@ def export_policy(model: Any, vec_normalize: Any, out_dir: str | Path, extra: di
         "obs_dim": int(np.prod(model.observation_space.shape)),
         "act_dim": int(np.prod(model.action_space.shape)),
         "num_timesteps": int(model.num_timesteps),
+        # what the observation means (the frame of its velocity error); loaders fly every
+        # scenario with these settings
+        "observation": _training_observation(model),
         **(extra or {}),
     }
     (out / "policy.json").write_text(json.dumps(meta, indent=2) + "\n")
@@ -235,7 +272,10 @@ def _load_folder(path: Path) -> PolicyController:
         clip, eps = float(norm.get("clip_obs", 10.0)), float(norm.get("epsilon", 1e-8))
         if mean.shape != (obs_dim,) or var.shape != (obs_dim,):
             raise PolicyLoadError(f"{path}/normalization.json: statistics of the wrong size")
-    return PolicyController(policy, mean, var, clip, eps, name=f"meta-RL ({path.name})")
+    # Policies exported before the setting existed read the default frame.
+    observation = _check_observation(meta.get("observation") or {}, path / "policy.json")
+    return PolicyController(policy, mean, var, clip, eps, name=f"meta-RL ({path.name})",
+                            observation=observation)
 
 
 def _zoo_params_dir(zip_path: Path) -> Path | None:
@@ -331,6 +371,39 @@ def _vecnormalize_beside(zip_path: Path, zoo: Path | None = None) -> Path | None
     return None
 
 
+def _zip_observation(zip_path: Path, zoo: Path | None) -> dict[str, Any]:
+    """Observation settings from the env overrides of the config saved beside a checkpoint."""
+    from hgg.params import OBSERVATION_FIELDS
+
+    block: Any = None
+    try:
+        if zoo is not None:
+            cfg = _zoo_yaml(zoo / "config.yml")
+            kwargs = cfg.get("env_kwargs") if isinstance(cfg, dict) else None
+        else:
+            import yaml
+
+            kwargs = None
+            for run in (zip_path.parent, zip_path.parent.parent):
+                meta_file = run / "meta.json"
+                if meta_file.is_file():
+                    meta = json.loads(meta_file.read_text())
+                    data = yaml.safe_load((run / meta.get("config_file", "config.yml")).read_text())
+                    block = next(iter(data.values())) if isinstance(data, dict) and data else {}
+                    kwargs = block.get("env_kwargs") if isinstance(block, dict) else None
+                    break
+        if isinstance(kwargs, str):  # the zoo may store env_kwargs as text
+            import ast
+
+            kwargs = ast.literal_eval(kwargs)
+    except Exception:  # no readable settings: the defaults, as for any plain checkpoint
+        return {}
+    over = (kwargs or {}).get("overrides") or {} if isinstance(kwargs, dict) else {}
+    found = {k.rsplit(".", 1)[-1]: v for k, v in over.items()
+             if isinstance(k, str) and k.rsplit(".", 1)[-1] in OBSERVATION_FIELDS}
+    return _check_observation(found, zip_path)
+
+
 def _load_zip(path: Path) -> PolicyController:
     if not zipfile.is_zipfile(path):
         raise PolicyLoadError(f"{path}: corrupt checkpoint (not a zip archive)")
@@ -368,7 +441,8 @@ def _load_zip(path: Path) -> PolicyController:
             clip, eps = vn.clip_obs, vn.epsilon
             if np.shape(mean) != (obs_dim,):
                 raise PolicyLoadError(f"{stats}: statistics of the wrong size")
-    ctrl = PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})")
+    ctrl = PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})",
+                            observation=_zip_observation(path, zoo))
     ctrl.stats_path = stats
     return ctrl
 
@@ -378,11 +452,13 @@ def controller_for_model(model: Any) -> PolicyController:
     statistics of its VecNormalize wrapper if it normalises observations (read now, so later
     updates of the running statistics do not change this controller's view)."""
     vn = model.get_vec_normalize_env()
+    obs = _training_observation(model)
     if vn is not None and vn.norm_obs:
         return PolicyController(
-            model.policy, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon
+            model.policy, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon,
+            observation=obs,
         )
-    return PolicyController(model.policy, None, None)
+    return PolicyController(model.policy, None, None, observation=obs)
 
 
 def load_policy(path: str | Path | None = None) -> PolicyController:
@@ -443,7 +519,10 @@ def fly_episodes(
     Returns:
         One info dict per episode (``miss_m``, ``success``, ``violation``, ...), in env order.
     """
-    env = GlideVecEnv(n_episodes, scenario, overrides, enforce_constraints, seed=seed)
+    from hgg.scenarios import scenario_for
+
+    env = GlideVecEnv(n_episodes, scenario_for(controller, scenario, overrides, enforce_constraints),
+                      seed=seed)
     try:
         obs = env.reset()
         controller.reset(n_episodes)

@@ -58,6 +58,7 @@ from hgg.params import (
     Randomisation,
     Scenario,
     apply_overrides,
+    observation_settings,
 )
 
 __all__ = [
@@ -68,6 +69,7 @@ __all__ = [
     "VALIDATION_SEED",
     "UnknownScenarioError",
     "get_scenario",
+    "scenario_for",
 ]
 
 
@@ -211,4 +213,21 @@ def get_scenario(
     s = apply_overrides(base, overrides)
     if enforce_constraints is not None:
         s = s.replace(enforce_constraints=bool(enforce_constraints))
+    return s
+
+
+def scenario_for(controller: Any, name: str | Scenario = "Optim",
+                 overrides: Mapping[str, Any] | None = None,
+                 enforce_constraints: bool | None = None) -> Scenario:
+    """:func:`get_scenario`, with the observation settings ``controller`` was trained with.
+
+    A policy reads observations in the frame it learnt (``controller.observation``, e.g.
+    ``{"velocity_error_frame": "track"}``); those fields are set in every scenario it flies,
+    over the scenario's own values and over ``overrides``. Controllers without the attribute
+    (the LQR, the predictor-corrector) fly the scenario as it is.
+    """
+    s = get_scenario(name, overrides, enforce_constraints)
+    wanted = dict(getattr(controller, "observation", None) or {})
+    if wanted and observation_settings(s) != wanted:
+        s = apply_overrides(s, wanted)
     return s

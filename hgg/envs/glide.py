@@ -59,7 +59,11 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     flight-path angle gamma_ref = -atan2(h_err, d) (Eq. 17 as the reading notes give it). The
     paper writes v_err in Earth-centred Cartesian components; the local ENU frame used here is
     also Cartesian and has the same norm (so the same reward), but does not depend on where on
-    Earth the flight happens.
+    Earth the flight happens. With the override ``velocity_error_frame="track"`` elements 0-1
+    are instead the error along the reference track (psi_ref) and to its left, so that it
+    does not depend on which way the flight points either; the norm, and so the reward, are
+    the same. A trained policy carries its frame (``policy.json``), and evaluation sets it in
+    every scenario the policy flies.
 
     **Dynamics**: Eq. 1 with g = mu / R^2, exponential atmosphere, drag polar (Eqs. 6-7), RK4
     with a 1 s step, reduced 20x within 10 km (ground range) of the target; one env step is one

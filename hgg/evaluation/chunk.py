@@ -12,7 +12,7 @@ import numpy as np
 from hgg.envs.vec import GlideVecEnv
 from hgg.evaluation.seeds import episode_seed
 from hgg.params import Scenario
-from hgg.scenarios import get_scenario
+from hgg.scenarios import scenario_for
 
 __all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "run_chunk", "single_threaded_torch"]
 
@@ -150,7 +150,7 @@ def run_chunk(
     Returns:
         One dict per episode, in episode order, with the :data:`EPISODE_COLUMNS`.
     """
-    s = get_scenario(scenario)
+    s = scenario_for(controller, scenario)  # a policy flies with its own observation frame
     seed0 = episode_seed(scenario, first_episode, seed)
     env = EvalVecEnv(n, s, enforce_constraints=False, seed=seed0)
     controller.reset(n)

@@ -184,4 +184,6 @@ def controller_provenance(controller: Any, spec: ControllerSpec | None) -> dict[
         "controller_name": getattr(controller, "name", None),
         "model_path": str(path) if path else None,
         "model_sha256": file_digest(path) if path else None,
+        # the observation settings set in every scenario flown (hgg.scenarios.scenario_for)
+        "observation": dict(getattr(controller, "observation", None) or {}),
     }
