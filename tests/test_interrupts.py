@@ -163,3 +163,46 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path, tmp_path_factory):
     assert cli_main(["eval", "--scenarios", "Ideal", "--episodes", "1", "--controller",
                      "test_evaluate:make_prop", "--out", str(out), "--no-progress"]) == 0
     assert [q.name for q in tmp_path.iterdir()] == ["run"]
+
+
+def test_ctrl_c_stops_a_study_with_130_and_the_run_keeps_a_checkpoint(tmp_path):
+    """Ctrl-C to a study's process group while a job trains: exit 130, and the job's run
+    saves a checkpoint and marks its segment interrupted, so the same command continues."""
+    import json
+
+    import yaml
+    from test_study import _tiny_config
+
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    data = yaml.safe_load(cfg.read_text())
+    block = next(iter(data.values()))
+    block["n_timesteps"] = 2_000_000  # far more than the test waits for
+    cfg.write_text(yaml.safe_dump(data, sort_keys=False))
+    out, runs = tmp_path / "study", tmp_path / "runs"
+    env = dict(os.environ)
+    env.pop("HGG_DEBUG", None)
+    p = subprocess.Popen(
+        [sys.executable, "-m", "hgg", "study", "--config", str(cfg), "--seeds", "0",
+         "--episodes", "2", "--out", str(out), "--runs-dir", str(runs), "--jobs", "1",
+         "--no-progress"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True, preexec_fn=_as_from_a_terminal)
+    try:
+        t0 = time.monotonic()
+        while not list(runs.glob("*/seed_0/*/evaluations.jsonl")):  # a check done: training
+            assert p.poll() is None, p.communicate()
+            assert time.monotonic() - t0 < 240, "the study's job did not start training"
+            time.sleep(0.2)
+        os.killpg(p.pid, signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
+    assert p.returncode == 130, err
+    assert "hgg study: interrupted; run the same command again to continue" in err
+    (run,) = runs.glob("*/seed_0/*/")
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["segments"][-1]["interrupted"] is True
+    assert list((run / "checkpoints").glob("*.zip"))
+    assert not (run.parent / "result.csv").exists()  # the unfinished job left no result
