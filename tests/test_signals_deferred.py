@@ -18,6 +18,18 @@ def _boom(signum, _frame):
     raise Boom(signum)
 
 
+@pytest.fixture(autouse=True)
+def python_handles_ctrl_c():
+    """SIGINT as in a program started from a terminal: Python's KeyboardInterrupt handler.
+
+    A pytest-xdist worker may have SIGINT ignored (something earlier in the same worker can
+    leave it so), and an ignored signal is left ignored by design.
+    """
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 @pytest.fixture
 def sigterm_raises_boom():
     old = signal.signal(signal.SIGTERM, _boom)
