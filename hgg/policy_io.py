@@ -145,15 +145,13 @@ def _check_observation(obs: Any, where: Any) -> dict[str, Any]:
 
 def _training_observation(model: Any) -> dict[str, Any]:
     """The observation settings of the env a model trains in (defaults if it has none)."""
-    from hgg.params import observation_settings
+    from hgg.params import Scenario, observation_settings
 
     env = model.get_env() if hasattr(model, "get_env") else None
     try:
         scenario = env.get_attr("scenario")[0] if env is not None else None
     except (AttributeError, IndexError):
         scenario = None
-    from hgg.params import Scenario
-
     return observation_settings(scenario) if isinstance(scenario, Scenario) else {}
 
 
@@ -375,7 +373,6 @@ def _zip_observation(zip_path: Path, zoo: Path | None) -> dict[str, Any]:
     """Observation settings from the env overrides of the config saved beside a checkpoint."""
     from hgg.params import OBSERVATION_FIELDS
 
-    block: Any = None
     try:
         if zoo is not None:
             cfg = _zoo_yaml(zoo / "config.yml")
