@@ -320,6 +320,30 @@ def _normalises(setting: Any) -> bool:
     return bool(setting)
 
 
+def _settings_beside(zip_path: Path, zoo: Path | None) -> tuple[Any, Path | None]:
+    """The training settings saved beside a checkpoint, and the file they came from.
+
+    A zoo model: its ``config.yml`` as a dict. An hgg run (``<run>/final_model.zip``,
+    ``<run>/best_model.zip``, ``<run>/checkpoints/step_<n>.zip``): the settings block of the
+    config named in its ``meta.json``. ``(None, None)`` when there are none; an unreadable
+    file raises (each caller decides what that means).
+    """
+    if zoo is not None:
+        cfg_file = zoo / "config.yml"
+        return _zoo_yaml(cfg_file), cfg_file
+    for run in (zip_path.parent, zip_path.parent.parent):
+        meta_file = run / "meta.json"
+        if not meta_file.is_file():
+            continue
+        import yaml
+
+        meta = json.loads(meta_file.read_text())
+        cfg_file = run / meta.get("config_file", "config.yml")
+        data = yaml.safe_load(cfg_file.read_text())
+        return (next(iter(data.values())) if isinstance(data, dict) and data else {}), cfg_file
+    return None, None
+
+
 def _trained_with_normalisation(zip_path: Path, zoo: Path | None) -> tuple[bool, str]:
     """Whether the settings saved beside a checkpoint say observations were normalised.
 
@@ -327,29 +351,17 @@ def _trained_with_normalisation(zip_path: Path, zoo: Path | None) -> tuple[bool,
     Unreadable zoo settings count as normalised: then statistics must be found, never
     guessed away.
     """
-    if zoo is not None:
-        cfg_file = zoo / "config.yml"
-        try:
-            cfg = _zoo_yaml(cfg_file)
-        except Exception:  # any YAML or I/O failure: cannot tell, so require the statistics
-            return True, str(cfg_file)
-        return _normalises(cfg.get("normalize", False) if isinstance(cfg, dict) else True), str(cfg_file)
-    # An hgg run: <run>/final_model.zip, <run>/best_model.zip, <run>/checkpoints/step_<n>.zip
-    for run in (zip_path.parent, zip_path.parent.parent):
-        meta_file = run / "meta.json"
-        if not meta_file.is_file():
-            continue
-        import yaml
-
-        try:
-            meta = json.loads(meta_file.read_text())
-            cfg_file = run / meta.get("config_file", "config.yml")
-            data = yaml.safe_load(cfg_file.read_text())
-            block = next(iter(data.values())) if isinstance(data, dict) and data else {}
-        except Exception:
-            return False, ""  # hgg saves statistics beside every checkpoint anyway
-        return _normalises(block.get("normalize") if isinstance(block, dict) else None), str(cfg_file)
-    return False, ""
+    try:
+        block, cfg_file = _settings_beside(zip_path, zoo)
+    except Exception:  # any YAML or I/O failure
+        if zoo is not None:  # cannot tell, so require the statistics
+            return True, str(zoo / "config.yml")
+        return False, ""  # hgg saves statistics beside every checkpoint anyway
+    if cfg_file is None:
+        return False, ""
+    if not isinstance(block, dict):
+        return zoo is not None, str(cfg_file)
+    return _normalises(block.get("normalize", False)), str(cfg_file)
 
 
 def _vecnormalize_beside(zip_path: Path, zoo: Path | None = None) -> Path | None:
@@ -374,21 +386,8 @@ def _zip_observation(zip_path: Path, zoo: Path | None) -> dict[str, Any]:
     from hgg.params import OBSERVATION_FIELDS
 
     try:
-        if zoo is not None:
-            cfg = _zoo_yaml(zoo / "config.yml")
-            kwargs = cfg.get("env_kwargs") if isinstance(cfg, dict) else None
-        else:
-            import yaml
-
-            kwargs = None
-            for run in (zip_path.parent, zip_path.parent.parent):
-                meta_file = run / "meta.json"
-                if meta_file.is_file():
-                    meta = json.loads(meta_file.read_text())
-                    data = yaml.safe_load((run / meta.get("config_file", "config.yml")).read_text())
-                    block = next(iter(data.values())) if isinstance(data, dict) and data else {}
-                    kwargs = block.get("env_kwargs") if isinstance(block, dict) else None
-                    break
+        block, _ = _settings_beside(zip_path, zoo)
+        kwargs = block.get("env_kwargs") if isinstance(block, dict) else None
         if isinstance(kwargs, str):  # the zoo may store env_kwargs as text
             import ast
 
