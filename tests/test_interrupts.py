@@ -18,20 +18,25 @@ pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
                                 reason="reads /proc to find the worker processes")
 
 
+def _hgg(args: list[str], **env_extra: str) -> subprocess.Popen:
+    """``python -m hgg ARGS`` as a command typed at a terminal: its own process group, as a
+    shell job has, SIGINT at its default, no tracebacks."""
+    env = dict(os.environ, **env_extra)
+    env.pop("HGG_DEBUG", None)
+    return subprocess.Popen(
+        [sys.executable, "-m", "hgg", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_as_from_a_terminal)
+
+
 def _start(out: Path, workers: int, flying: Path) -> subprocess.Popen:
     # Far more episodes than the test waits for, in small chunks, with a torch-free
     # stand-in controller, so the signal lands while chunks are being flown. The stand-in
     # touches flying/<pid> in each process that flies once its kernel is compiled.
-    env = dict(os.environ, PYTHONPATH=str(TESTS), HGG_TEST_FLYING=str(flying))
-    env.pop("HGG_DEBUG", None)
-    return subprocess.Popen(
-        [sys.executable, "-m", "hgg", "eval", "--scenarios", "Optim", "--episodes", "50000",
-         "--chunk-size", "20", "--workers", str(workers), "--controller",
-         "test_evaluate:make_marked_prop", "--out", str(out), "--no-progress",
-         "--trajectory", "none"],
-        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,  # its own process group, as a shell job has
-        preexec_fn=_as_from_a_terminal)
+    return _hgg(["eval", "--scenarios", "Optim", "--episodes", "50000", "--chunk-size", "20",
+                 "--workers", str(workers), "--controller", "test_evaluate:make_marked_prop",
+                 "--out", str(out), "--no-progress", "--trajectory", "none"],
+                PYTHONPATH=str(TESTS), HGG_TEST_FLYING=str(flying))
 
 
 def _as_from_a_terminal() -> None:
@@ -179,14 +184,8 @@ def test_ctrl_c_stops_a_study_with_130_and_the_run_keeps_a_checkpoint(tmp_path):
     block["n_timesteps"] = 2_000_000  # far more than the test waits for
     cfg.write_text(yaml.safe_dump(data, sort_keys=False))
     out, runs = tmp_path / "study", tmp_path / "runs"
-    env = dict(os.environ)
-    env.pop("HGG_DEBUG", None)
-    p = subprocess.Popen(
-        [sys.executable, "-m", "hgg", "study", "--config", str(cfg), "--seeds", "0",
-         "--episodes", "2", "--out", str(out), "--runs-dir", str(runs), "--jobs", "1",
-         "--no-progress"],
-        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True, preexec_fn=_as_from_a_terminal)
+    p = _hgg(["study", "--config", str(cfg), "--seeds", "0", "--episodes", "2", "--out",
+              str(out), "--runs-dir", str(runs), "--jobs", "1", "--no-progress"])
     try:
         t0 = time.monotonic()
         while not list(runs.glob("*/seed_0/*/evaluations.jsonl")):  # a check done: training

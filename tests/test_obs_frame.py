@@ -49,8 +49,7 @@ def _v_ref(dist_m: float = 900e3, h_err: float = 15e3) -> tuple[float, float]:
 def test_track_frame_by_hand_flying_north(delta):
     """Due north, psi_ref = 90 deg: along = V cos(delta) - V_ref cos(gamma_ref), left =
     V sin(delta); in ENU the same error is (-V sin(delta), V cos(delta) - ..., up)."""
-    v, speed = _v_ref(), 5000.0
-    vr, gr = v
+    (vr, gr), speed = _v_ref(), 5000.0
     up = -vr * math.sin(gr)
     track = _obs("track", "north", delta)
     enu = _obs("enu", "north", delta)
