@@ -16,12 +16,17 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from callbacks._every import Every
 
-__all__ = ["DeterministicEvalCallback", "OPTIM_BAR", "meets_bar", "selection_key"]
+__all__ = ["DeterministicEvalCallback", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "meets_bar",
+           "apply_rule", "reselect", "selection_key"]
 
 OPTIM_BAR: dict[str, float] = {
     "success_rate": 0.999, "violation_rate": 0.0, "miss_mean_m": 47.0, "miss_max_m": 135.0,
 }
 """The "Optim bar": the paper's Optim row (Table 7) as a pass mark for a check."""
+
+PAPER_SPEED_ERR_MPS = 44.0
+"""Mean |V - V_targ| of the paper's Optim row (Table 7) [m/s]: the speed tier of the rule
+from round 7 on (``speed_bar_mps`` of :func:`selection_key`)."""
 
 
 def meets_bar(summary: dict[str, Any], bar: dict[str, float] = OPTIM_BAR) -> bool:
@@ -34,7 +39,8 @@ def meets_bar(summary: dict[str, Any], bar: dict[str, float] = OPTIM_BAR) -> boo
     )
 
 
-def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[float, ...]:
+def selection_key(summary: dict[str, Any], success_bar: float = 0.998,
+                  speed_bar_mps: float | None = None) -> tuple[float, ...]:
     """The key that ranks checks (higher is better).
 
     Without validation results: success on the check, then the lower mean miss. With them
@@ -42,6 +48,10 @@ def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[
 
     1. whether the check clears the Optim bar (:data:`OPTIM_BAR`: the paper's accuracy on
        the training conditions);
+    1b. only when ``speed_bar_mps`` is given (the rule from round 7 on): whether the check
+       clears the bar *and* its mean terminal speed error ``speed_err_mean_mps`` is at most
+       ``speed_bar_mps`` (the paper's 44 m/s, :data:`PAPER_SPEED_ERR_MPS`). A check at the
+       bar still beats one that is fast enough but misses the bar;
     2. whether its success rate reaches ``success_bar``;
     3. the worst success rate over the check and the validation conditions;
     4. the check's success rate, then the lower mean miss.
@@ -57,8 +67,82 @@ def selection_key(summary: dict[str, Any], success_bar: float = 0.998) -> tuple[
     if not val:
         return (float(summary["success_rate"]), -miss)
     worst = min([float(summary["success_rate"])] + [float(v["success_rate"]) for v in val.values()])
-    return (float(meets_bar(summary)), float(summary["success_rate"] >= success_bar), worst,
-            float(summary["success_rate"]), -miss)
+    bar = float(meets_bar(summary))
+    tiers: tuple[float, ...] = (bar,)
+    if speed_bar_mps is not None:
+        speed = float(summary.get("speed_err_mean_mps", float("nan")))
+        tiers += (float(bar > 0 and speed <= float(speed_bar_mps)),)  # NaN fails
+    return tiers + (float(summary["success_rate"] >= success_bar), worst,
+                    float(summary["success_rate"]), -miss)
+
+
+def reselect(run: str | Path, success_bar: float = 0.998,
+             speed_bar_mps: float | None = None) -> dict[str, Any]:
+    """The check a rule would have kept, from a finished run's ``evaluations.jsonl``.
+
+    The callback keeps the first check whose :func:`selection_key` beats every earlier one;
+    this replays that over the logged checks, so with the run's own rule it returns the
+    check marked ``best``. With another rule it says what that rule would have kept from the
+    same training, without training again: the checks do not depend on the rule.
+
+    Args:
+        run: the run folder (holding ``evaluations.jsonl``).
+        success_bar, speed_bar_mps: the rule (:func:`selection_key`).
+
+    Returns:
+        The chosen check's summary.
+
+    Raises:
+        FileNotFoundError: the run has no logged checks.
+    """
+    from hgg.io_utils import read_jsonl
+
+    checks = read_jsonl(Path(run) / "evaluations.jsonl")
+    if not checks:
+        raise FileNotFoundError(f"{run}: no checks in evaluations.jsonl")
+    best, best_key = checks[0], selection_key(checks[0], success_bar, speed_bar_mps)
+    for c in checks[1:]:
+        key = selection_key(c, success_bar, speed_bar_mps)
+        if key > best_key:
+            best, best_key = c, key
+    return best
+
+
+def apply_rule(run: str | Path, dest: str | Path, success_bar: float = 0.998,
+               speed_bar_mps: float | None = None) -> dict[str, Any]:
+    """Copy a finished run to ``dest`` with ``best/`` set to the check another rule keeps.
+
+    The run must have kept its checks (``keep_checks``). ``dest`` gets the whole run folder
+    (checkpoints, logs, checks), ``best/`` replaced by a copy of ``checks/step_<n>/`` for the
+    check :func:`reselect` chooses, and ``rule.json`` saying where it came from and which
+    rule chose. The run's own ``best/`` moves to ``best.own-rule/`` beside it. ``hgg study``
+    then takes the copy as a finished run and tests its ``best/``.
+
+    Returns:
+        The chosen check's summary.
+
+    Raises:
+        FileNotFoundError: no checks, or the chosen check's policy was not kept.
+        FileExistsError: ``dest`` exists already.
+    """
+    import shutil
+
+    run, dest = Path(run), Path(dest)
+    chosen = reselect(run, success_bar, speed_bar_mps)
+    src = run / "checks" / f"step_{int(chosen['timesteps'])}"
+    if not (src / "policy.json").is_file():
+        raise FileNotFoundError(f"{src}: the chosen check's policy was not kept (keep_checks)")
+    if dest.exists():
+        raise FileExistsError(f"{dest} exists; not overwritten")
+    shutil.copytree(run, dest)
+    if (dest / "best").exists():
+        (dest / "best").rename(dest / "best.own-rule")
+    shutil.copytree(src, dest / "best")
+    (dest / "rule.json").write_text(json.dumps({
+        "source_run": str(run), "success_bar": success_bar, "speed_bar_mps": speed_bar_mps,
+        "chosen_timesteps": int(chosen["timesteps"]),
+    }, indent=1) + "\n")
+    return chosen
 
 
 class DeterministicEvalCallback(BaseCallback):
@@ -87,6 +171,9 @@ class DeterministicEvalCallback(BaseCallback):
         val_seed: seed of the first validation env (default
             :data:`hgg.scenarios.VALIDATION_SEED`).
         success_bar: check success rate a policy must reach before validation ranks it.
+        speed_bar_mps: with a value, the rule's speed tier (:func:`selection_key`): among
+            checks at the Optim bar, those whose mean terminal speed error is at most this
+            rank first. ``None`` (default): the rule of rounds 1-6, which ignores the speed.
         keep_checks: also export every check's policy to ``checks/step_<n>/`` (about 250 kB
             each), so that a run's checks can be studied afterwards.
         verbose: 1 prints one line per evaluation.
@@ -104,6 +191,7 @@ class DeterministicEvalCallback(BaseCallback):
         val_episodes: int = 300,
         val_seed: int | None = None,
         success_bar: float = 0.998,
+        speed_bar_mps: float | None = None,
         keep_checks: bool = False,
         verbose: int = 1,
     ) -> None:
@@ -125,6 +213,9 @@ class DeterministicEvalCallback(BaseCallback):
         self.val_episodes = int(val_episodes)
         self.val_seed = VALIDATION_SEED if val_seed is None else int(val_seed)
         self.success_bar = float(success_bar)
+        if speed_bar_mps is not None and not float(speed_bar_mps) > 0:
+            raise ValueError(f"speed_bar_mps must be positive or None, got {speed_bar_mps!r}")
+        self.speed_bar_mps = None if speed_bar_mps is None else float(speed_bar_mps)
         self.keep_checks = bool(keep_checks)
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
@@ -159,7 +250,7 @@ class DeterministicEvalCallback(BaseCallback):
                 eval_wall = 0.0
                 for e in self._drop_lost_future(log):
                     eval_wall += float(e.get("eval_wall_s", 0.0))
-                    key = selection_key(e, self.success_bar)
+                    key = selection_key(e, self.success_bar, self.speed_bar_mps)
                     if self.best_key is None or key > self.best_key:
                         self.best_key = key
                     if self.bar_met_at is None and e.get("bar_met"):
@@ -283,7 +374,7 @@ class DeterministicEvalCallback(BaseCallback):
                 self.logger.record(f"val/{name}/{k}", v[k])
         if s["bar_met"] and self.bar_met_at is None:
             self.bar_met_at = {"timesteps": s["timesteps"], "train_wall_s": s["train_wall_s"]}
-        key = selection_key(s, self.success_bar)
+        key = selection_key(s, self.success_bar, self.speed_bar_mps)
         improved = self.best_key is None or key > self.best_key
         if improved:
             self.best_key = key

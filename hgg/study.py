@@ -52,13 +52,16 @@ STUDY_COLUMNS: tuple[str, ...] = (
     "speed_err_signed_mps", "success_lo95", "success_hi95",
     "bar_steps", "bar_wall_s", "run_steps", "run_wall_s",
     "violation_lo95", "violation_hi95", "cep50_m", "cep90_m", "alt_err_signed_m",
+    "check_speed_err_mps",
 )
 """Columns of ``study.csv``. ``train_steps`` and ``train_wall_s``: env steps and training
 wall time (checks excluded) up to the chosen policy; ``bar_*``: the same up to the first check
 that cleared the Optim bar (:data:`callbacks.evaluation.OPTIM_BAR`; empty if none did);
 ``run_*``: the whole run. ``success_lo95``/``hi95``, ``violation_lo95``/``hi95``: Wilson
 95 % intervals [%]; ``cep50_m``/``cep90_m``: radii holding 50 % and 90 % of the impacts in the
-target-centred North-East plane; ``*_signed_*``: signed mean errors (the bias)."""
+target-centred North-East plane; ``*_signed_*``: signed mean errors (the bias);
+``check_speed_err_mps``: mean |V err| of the chosen policy's own Optim check (check seeds,
+not the test's), which the rule's speed tier reads (empty in studies before round 7)."""
 
 TARGETS: dict[str, str] = {
     "Optim": "success >= 99.9 %, no violations, miss mean <= 47 m and max <= 135 m, "
@@ -216,6 +219,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
             "violation_lo95": r["violation_lo95"], "violation_hi95": r["violation_hi95"],
             "cep50_m": r["cep50_m"], "cep90_m": r["cep90_m"],
             "alt_err_signed_m": r["alt_signed_mean"],
+            "check_speed_err_mps": chosen.get("speed_err_mean_mps"),
         })
     with atomic_path(jdir / "result.csv") as tmp:
         pd.DataFrame(rows, columns=list(STUDY_COLUMNS)).to_csv(tmp, index=False)
@@ -589,10 +593,15 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
     """Rank recipes by the training scenario's checks and the validation conditions only.
 
     Per recipe: the share of seeds whose run reached the Optim bar at a check (the selection
-    rule then keeps a check at the bar, :func:`callbacks.evaluation.selection_key`), then the
-    worst seed's worst validation success, then the mean validation success. No Table 6
-    row enters. Returns one row per recipe, best first.
+    rule then keeps a check at the bar, :func:`callbacks.evaluation.selection_key`); from
+    round 7 on (rows with ``check_speed_err_mps``), then the share of seeds whose kept check
+    is also within the paper's 44 m/s mean terminal speed error on its own Optim check seeds;
+    then the worst seed's worst validation success, then the mean validation success. No
+    Table 6 row enters (the Optim rows give only the check figures, ``bar_steps`` and
+    ``check_speed_err_mps``, which come from the training checks). Returns one row per
+    recipe, best first.
     """
+    from callbacks.evaluation import PAPER_SPEED_ERR_MPS
     from hgg.scenarios import VALIDATION_SCENARIOS
 
     rows = []
@@ -603,9 +612,13 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
         if not len(o) or not len(v):
             continue
         worst = v.groupby("seed")["success_pct"].min()
+        speed = pd.to_numeric(o.get("check_speed_err_mps", pd.Series(dtype=float)),
+                              errors="coerce")
+        at_speed = o["bar_steps"].notna() & (speed <= PAPER_SPEED_ERR_MPS)
         rows.append({
             "recipe": cfg, "seeds": int(o["seed"].nunique()),
             "seeds_at_bar": int(o["bar_steps"].notna().sum()),
+            "seeds_at_speed": int(at_speed.sum()),
             "worst_validation_pct": float(worst.min()),
             "mean_validation_pct": float(v["success_pct"].mean()),
         })
@@ -613,7 +626,9 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
     if not len(out):
         return out
     out["share_at_bar"] = out["seeds_at_bar"] / out["seeds"]
-    return out.sort_values(["share_at_bar", "worst_validation_pct", "mean_validation_pct"],
+    out["share_at_speed"] = out["seeds_at_speed"] / out["seeds"]
+    return out.sort_values(["share_at_bar", "share_at_speed", "worst_validation_pct",
+                            "mean_validation_pct"],
                            ascending=False, kind="stable").reset_index(drop=True)
 
 
@@ -650,13 +665,18 @@ def render_page(df: pd.DataFrame, configs: Sequence[str] | None = None,
         lines += comparison_lines(df, order) + [""]
         choice = recipe_choice(df, order)
         if len(choice):
+            speed_rule = "check_speed_err_mps" in df and df["check_speed_err_mps"].notna().any()
             lines += ["### Recipe choice, by the checks and the validation conditions only", "",
-                      "| rank | recipe | seeds whose run reached the Optim bar | worst seed's "
-                      "worst validation success | mean validation success |",
-                      "|---|---|---|---|---|"]
+                      "| rank | recipe | seeds whose run reached the Optim bar | "
+                      + ("seeds kept at the bar within 44 m/s on their check | " if speed_rule
+                         else "")
+                      + "worst seed's worst validation success | mean validation success |",
+                      "|---|---|---|---|---|" + ("---|" if speed_rule else "")]
             for k, r in choice.iterrows():
                 lines.append(f"| {k + 1} | {r['recipe']} | {r['seeds_at_bar']} of {r['seeds']} "
-                             f"| {r['worst_validation_pct']:.2f} % | "
+                             + (f"| {r['seeds_at_speed']} of {r['seeds']} " if speed_rule
+                                else "")
+                             + f"| {r['worst_validation_pct']:.2f} % | "
                              f"{r['mean_validation_pct']:.2f} % |")
             lines.append("")
     for cfg in order:

@@ -233,3 +233,94 @@ def test_recipe_choice_uses_the_bar_and_validation_only() -> None:
     got = recipe_choice(pd.DataFrame(rows), ["a", "b", "c"])
     assert got["recipe"].tolist() == ["a", "c", "b"]
     assert got.loc[0, "worst_validation_pct"] == 99.5 and got.loc[2, "seeds_at_bar"] == 1
+
+
+def _check(steps: int, success: float, miss: float, speed: float, val: float) -> dict:
+    s = _summary(success, miss, {"Val-PV7": val, "Val-Range6750": 1.0})
+    return s | {"timesteps": steps, "speed_err_mean_mps": speed}
+
+
+def test_speed_tier_ranks_within_the_bar_only() -> None:
+    fast = _check(1, 1.0, 40, 30.0, 0.99)   # at the bar, within 44 m/s, weaker validation
+    slow = _check(2, 1.0, 40, 60.0, 1.0)    # at the bar, too slow
+    off = _check(3, 1.0, 60, 20.0, 1.0)     # fast, but misses the bar (mean 60 m)
+    # the rule of rounds 1-6 ignores the speed: validation decides between fast and slow
+    assert selection_key(slow) > selection_key(fast)
+    # with the speed tier the fast check wins, but a check off the bar still loses to both
+    assert selection_key(fast, speed_bar_mps=44.0) > selection_key(slow, speed_bar_mps=44.0)
+    assert selection_key(slow, speed_bar_mps=44.0) > selection_key(off, speed_bar_mps=44.0)
+    # exactly 44 m/s is within; NaN speed is not
+    edge = _check(4, 1.0, 40, 44.0, 0.5)
+    assert selection_key(edge, speed_bar_mps=44.0) > selection_key(slow, speed_bar_mps=44.0)
+    nan = _check(5, 1.0, 40, float("nan"), 1.0)
+    assert selection_key(nan, speed_bar_mps=44.0) < selection_key(edge, speed_bar_mps=44.0)
+    with pytest.raises(ValueError, match="speed_bar_mps"):
+        DeterministicEvalCallback(speed_bar_mps=0.0)
+
+
+def _run_with_checks(root: Path, checks: list[dict]) -> Path:
+    run = root / "run"
+    (run / "checks").mkdir(parents=True)
+    with open(run / "evaluations.jsonl", "w") as f:
+        for c in checks:
+            f.write(json.dumps(c) + "\n")
+            d = run / "checks" / f"step_{c['timesteps']}"
+            d.mkdir()
+            (d / "policy.json").write_text(json.dumps({"evaluation": c}))
+    (run / "best").mkdir()
+    (run / "best" / "policy.json").write_text(json.dumps({"evaluation": checks[0]}))
+    return run
+
+
+def test_reselect_and_apply_rule(tmp_path: Path) -> None:
+    from callbacks.evaluation import apply_rule, reselect
+
+    checks = [_check(100, 0.99, 90, 300.0, 0.9), _check(200, 1.0, 40, 70.0, 1.0),
+              _check(300, 1.0, 38, 25.0, 0.995), _check(400, 1.0, 39, 24.0, 0.995)]
+    run = _run_with_checks(tmp_path, checks)
+    # the old rule keeps the check with the best validation; the speed tier the first fast
+    # one (a tie with a later check keeps the earlier, as the callback does)
+    assert reselect(run)["timesteps"] == 200
+    assert reselect(run, speed_bar_mps=44.0)["timesteps"] == 300
+    dest = tmp_path / "copy" / "run"
+    got = apply_rule(run, dest, speed_bar_mps=44.0)
+    assert got["timesteps"] == 300
+    best = json.loads((dest / "best" / "policy.json").read_text())
+    assert best["evaluation"]["timesteps"] == 300
+    assert json.loads((dest / "best.own-rule" / "policy.json").read_text())["evaluation"][
+        "timesteps"] == 100
+    rule = json.loads((dest / "rule.json").read_text())
+    assert rule["speed_bar_mps"] == 44.0 and rule["chosen_timesteps"] == 300
+    assert json.loads((run / "best" / "policy.json").read_text())["evaluation"][
+        "timesteps"] == 100  # the source run is left as it was
+    with pytest.raises(FileExistsError):
+        apply_rule(run, dest, speed_bar_mps=44.0)
+    import shutil
+
+    shutil.rmtree(run / "checks" / "step_300")
+    with pytest.raises(FileNotFoundError, match="not kept"):
+        apply_rule(run, tmp_path / "other", speed_bar_mps=44.0)
+    (run / "evaluations.jsonl").write_text("")
+    with pytest.raises(FileNotFoundError, match="no checks"):
+        reselect(run)
+
+
+def test_recipe_choice_speed_tier() -> None:
+    from hgg.study import recipe_choice
+
+    rows = []
+    # a: both seeds at the bar, one kept slow; b: both at the bar and fast, weaker validation
+    spec = {"a": [(60.0, 100.0), (30.0, 100.0)], "b": [(30.0, 99.0), (40.0, 99.5)]}
+    for cfg, seeds in spec.items():
+        for seed, (speed, val) in enumerate(seeds):
+            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
+                                                        "bar_steps": 1e6}
+            rows.append(base | {"scenario": "Optim", "success_pct": 100.0,
+                                "check_speed_err_mps": speed})
+            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
+    got = recipe_choice(pd.DataFrame(rows), ["a", "b"])
+    assert got["recipe"].tolist() == ["b", "a"]
+    assert got["seeds_at_speed"].tolist() == [2, 1]
+    # without the column (studies before round 7) validation decides, as before
+    old = pd.DataFrame(rows).drop(columns=["check_speed_err_mps"])
+    assert recipe_choice(old, ["a", "b"])["recipe"].tolist() == ["a", "b"]
