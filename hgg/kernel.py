@@ -24,7 +24,7 @@ Array layout (all float64 unless said):
 * ``C`` (NC + 4 M,) scenario constants, columns ``C_*``, built by
   :func:`scenario_constants`, followed by the M points of a reference profile if any.
 * ``ANOISE`` (N, Kmax, 2) actuator rate noise per guidance step [rad/s] (bank, AoA).
-* ``ONOISE`` (N, Kmax, 9) sensor scale-factor error per guidance step [-] (per-step noise
+* ``ONOISE`` (N, Kmax, n_obs) sensor scale-factor error per guidance step [-] (per-step noise
   and any per-episode bias combined, see :func:`hgg.randomisation.sample_sensor_bias`).
 * ``ACC`` (N, NA) per-episode accumulators, columns ``A_*``.
 * ``MET`` (N, NM) terminal metrics, columns ``M_*``, written when an episode ends.
@@ -158,6 +158,10 @@ REASON_NONE, REASON_FLOOR, REASON_HEADING, REASON_VIOLATION, REASON_TIMEOUT = 0,
 REASON_NAMES = ("running", "altitude_floor", "heading_error", "constraint_violation", "time_limit")
 
 NOBS = 9
+"""Observation elements of Eq. 19; :attr:`hgg.params.Simulation.rotation_inputs` adds
+``NROT`` more (:func:`hgg.params.observation_size`), and the OBS and ONOISE arrays are sized
+for the scenario: the kernel reads the size from OBS."""
+NROT = 3
 
 W = 8
 """Lanes per block: episodes integrated side by side (8 doubles fill an AVX-512 register)."""
@@ -368,6 +372,17 @@ def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     raw = (ve, vn, vu, d, x[S_V], psi_err, h_err, x[S_ALPHA], x[S_SIGMA])
     for j in range(NOBS):
         out[j] = raw[j] * (1.0 + onoise[j])
+    if out.shape[0] >= NOBS + NROT:
+        # The Earth's angular velocity as a unit vector, in the frame of elements 0-2:
+        # (0, cos lat, sin lat) east/north/up, turned like the velocity error in the track
+        # frame. With it the policy can tell how the Coriolis and transport terms of Eq. 1
+        # act on its flight (they depend on latitude and heading).
+        we, wn, wu = 0.0, math.cos(x[S_PHI]), math.sin(x[S_PHI])
+        if c[C_VFRAME] > 0.5:
+            we, wn = _to_track(we, wn, x[S_PSI] - psi_err)
+        rot = (we, wn, wu)
+        for j in range(NROT):
+            out[NOBS + j] = rot[j] * (1.0 + onoise[NOBS + j])
     return math.sqrt(ve * ve + vn * vn + vu * vu)
 
 

@@ -30,6 +30,7 @@ __all__ = [
     "apply_overrides",
     "parameter_names",
     "observation_settings",
+    "observation_size",
     "OBSERVATION_FIELDS",
     "VELOCITY_ERROR_FRAMES",
 ]
@@ -37,7 +38,7 @@ __all__ = [
 VELOCITY_ERROR_FRAMES = ("enu", "track")
 """Values of :attr:`Simulation.velocity_error_frame`."""
 
-OBSERVATION_FIELDS = ("velocity_error_frame",)
+OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs")
 """Scenario fields that change what the observation means rather than the flight: a policy
 must fly every scenario with the values it was trained with."""
 
@@ -296,6 +297,12 @@ class Simulation:
             reference track, to its left, up. A policy reads the frame it was trained on, so
             evaluation applies a policy's own frame to every scenario it flies
             (:func:`observation_settings`).
+        rotation_inputs: also observe the Earth's rotation: three more elements (9-11), the
+            unit vector of the Earth's angular velocity in the frame of elements 0-2
+            (``enu``: east, north, up; ``track``: along, left, up), i.e. (0, cos lat, sin lat)
+            turned by the reference heading in the track frame. It tells the policy how the
+            Coriolis and transport terms of Eq. 1 act on its flight, which neither frame of
+            the velocity error says. Not in the paper; default False (9 elements).
     """
 
     dt_s: float = 1.0
@@ -310,9 +317,12 @@ class Simulation:
     heating_coeff: float = 1.65e-4
     enforce_constraints: bool = True
     velocity_error_frame: str = "enu"
+    rotation_inputs: bool = False
 
     def __post_init__(self) -> None:
         _finite(self)
+        _check(isinstance(self.rotation_inputs, bool),
+               f"Simulation.rotation_inputs must be true or false, got {self.rotation_inputs!r}")
         _check(self.dt_s > 0, "Simulation.dt_s must be positive")
         _check(self.velocity_error_frame in VELOCITY_ERROR_FRAMES,
                f"Simulation.velocity_error_frame must be one of {', '.join(VELOCITY_ERROR_FRAMES)}, "
@@ -510,6 +520,12 @@ def apply_overrides(scenario: Scenario, overrides: Mapping[str, Any] | None) -> 
         s: dataclasses.replace(getattr(scenario, s), **kw) for s, kw in per_section.items()
     }
     return dataclasses.replace(scenario, name=new_name, **parts)
+
+
+def observation_size(scenario: Scenario) -> int:
+    """Number of observation elements a scenario produces: 9 (Eq. 19), 12 with
+    :attr:`Simulation.rotation_inputs`."""
+    return 12 if scenario.simulation.rotation_inputs else 9
 
 
 def observation_settings(scenario: Scenario) -> dict[str, Any]:

@@ -85,6 +85,8 @@ class PolicyController:
     ) -> None:
         self.policy = policy
         self.observation = _check_observation(observation or {}, name)
+        #: observation elements it reads (9, or 12 with rotation inputs)
+        self.obs_dim = _obs_size(self.observation)
         self.policy.set_training_mode(False)
         self.name = name
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
@@ -112,10 +114,10 @@ class PolicyController:
     def act(
         self, obs: np.ndarray, env: GlideVecEnv | None, episode_start: np.ndarray
     ) -> np.ndarray:
-        """Deterministic actions (N, 2) in [-1, 1] for raw observations (N, 9)."""
+        """Deterministic actions (N, 2) in [-1, 1] for raw observations (N, obs_dim)."""
         obs = np.asarray(obs)
-        if obs.ndim != 2 or obs.shape[1] != OBS_DIM:
-            raise ValueError(f"expected observations of shape (N, {OBS_DIM}), got {obs.shape}")
+        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
+            raise ValueError(f"expected observations of shape (N, {self.obs_dim}), got {obs.shape}")
         if self._state is None or self._n != obs.shape[0]:
             self.reset(obs.shape[0])
         assert self._state is not None
@@ -141,6 +143,13 @@ def _check_observation(obs: Any, where: Any) -> dict[str, Any]:
     except ParameterError as exc:
         raise PolicyLoadError(f"{where}: bad observation settings: {exc}") from None
     return dict(obs)
+
+
+def _obs_size(observation: dict[str, Any]) -> int:
+    """Observation elements of a policy with these (validated) observation settings."""
+    from hgg.params import Scenario, observation_size
+
+    return observation_size(Scenario().replace(**observation))
 
 
 def _training_observation(model: Any) -> dict[str, Any]:
@@ -228,11 +237,16 @@ def _build_policy(cls_path: str, kwargs: dict[str, Any], obs_dim: int, act_dim: 
         raise PolicyLoadError(f"cannot build the policy network described ({exc})") from None
 
 
-def _check_sizes(obs_dim: int, act_dim: int, where: Path) -> None:
-    if obs_dim != OBS_DIM or act_dim != ACT_DIM:
+def _check_sizes(obs_dim: int, act_dim: int, where: Path,
+                 observation: dict[str, Any] | None = None) -> None:
+    """Refuse sizes that differ from what the env gives with the policy's observation
+    settings (9 elements, 12 with rotation inputs) and takes (2 actions)."""
+    want = _obs_size(observation or {})
+    if obs_dim != want or act_dim != ACT_DIM:
+        extra = f" with {observation}" if observation else ""
         raise PolicyLoadError(
             f"{where}: policy was saved for observation size {obs_dim} and action size "
-            f"{act_dim}; hgg-HypersonicGlide-v0 has {OBS_DIM} and {ACT_DIM}"
+            f"{act_dim}; hgg-HypersonicGlide-v0 has {want}{extra} and {ACT_DIM}"
         )
 
 
@@ -251,7 +265,9 @@ def _load_folder(path: Path) -> PolicyController:
         cls_path, kwargs = meta["policy_class"], dict(meta.get("policy_kwargs") or {})
     except (KeyError, TypeError, ValueError) as exc:
         raise PolicyLoadError(f"{path}/policy.json: missing or bad field {exc}") from None
-    _check_sizes(obs_dim, act_dim, path)
+    # Policies exported before the setting existed read the default frame.
+    observation = _check_observation(meta.get("observation") or {}, path / "policy.json")
+    _check_sizes(obs_dim, act_dim, path, observation)
     try:
         state = th.load(path / "policy.pt", map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many kinds for a damaged file
@@ -270,8 +286,6 @@ def _load_folder(path: Path) -> PolicyController:
         clip, eps = float(norm.get("clip_obs", 10.0)), float(norm.get("epsilon", 1e-8))
         if mean.shape != (obs_dim,) or var.shape != (obs_dim,):
             raise PolicyLoadError(f"{path}/normalization.json: statistics of the wrong size")
-    # Policies exported before the setting existed read the default frame.
-    observation = _check_observation(meta.get("observation") or {}, path / "policy.json")
     return PolicyController(policy, mean, var, clip, eps, name=f"meta-RL ({path.name})",
                             observation=observation)
 
@@ -423,7 +437,8 @@ def _load_zip(path: Path) -> PolicyController:
         raise PolicyLoadError(f"{path}: corrupt or incompatible checkpoint ({exc})") from None
     obs_dim = int(np.prod(model.observation_space.shape or ()))
     act_dim = int(np.prod(model.action_space.shape or ()))
-    _check_sizes(obs_dim, act_dim, path)
+    observation = _zip_observation(path, zoo)
+    _check_sizes(obs_dim, act_dim, path, observation)
     mean = var = None
     clip, eps = 10.0, 1e-8
     if stats is not None:
@@ -438,7 +453,7 @@ def _load_zip(path: Path) -> PolicyController:
             if np.shape(mean) != (obs_dim,):
                 raise PolicyLoadError(f"{stats}: statistics of the wrong size")
     ctrl = PolicyController(model.policy, mean, var, clip, eps, name=f"meta-RL ({path.stem})",
-                            observation=_zip_observation(path, zoo))
+                            observation=observation)
     ctrl.stats_path = stats
     return ctrl
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from hgg.core.geometry import reference_heading, target_longitude
 from hgg.kernel import max_guidance_steps
-from hgg.params import ParameterError, Scenario
+from hgg.params import ParameterError, Scenario, observation_size
 
 __all__ = [
     "Episode",
@@ -51,7 +51,7 @@ class Episode:
         lift_scale, drag_scale, density_scale: model factors (1 + variation) [-].
         gain_bank, gain_aoa: actuator gains, (1 + failure bias) for a failed actuator, else 1.
         act_noise: (steps, 2) bank and AoA rate noise per guidance step [rad/s], or None.
-        obs_noise: (steps, 9) sensor scale-factor error per guidance step [-], or None; each
+        obs_noise: (steps, n_obs) sensor scale-factor error per guidance step [-], or None; each
             observation element is multiplied by (1 + obs_noise[k]) at guidance step k. A
             per-episode bias (:func:`sample_sensor_bias`) is folded in here too.
     """
@@ -224,9 +224,11 @@ def sample_actuator_noise(rng: np.random.Generator, s: Scenario, ep: Episode) ->
 
 
 def sample_sensor_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
-    """Sec. II.C sensor scale factor: o_hat = o (1 + U(-eps, eps, 9)), fresh every step."""
+    """Sec. II.C sensor scale factor: o_hat = o (1 + U(-eps, eps, n_obs)), fresh every step
+    (n_obs = 9, or 12 with rotation inputs: :func:`hgg.params.observation_size`)."""
     e = s.randomisation.obs_noise
-    return ep.replace(obs_noise=rng.uniform(-e, e, size=(max_guidance_steps(s), 9)))
+    return ep.replace(obs_noise=rng.uniform(-e, e, size=(max_guidance_steps(s),
+                                                         observation_size(s))))
 
 
 def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
@@ -242,7 +244,7 @@ def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode
 
 
 def sample_sensor_bias(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
-    """Per-episode sensor scale-factor bias: o_hat = o (1 + b), b ~ U(-b_max, b_max, 9) drawn
+    """Per-episode sensor scale-factor bias: o_hat = o (1 + b), b ~ U(-b_max, b_max, n_obs) drawn
     once, held for the whole flight.
 
     The bias is folded into the per-step factors the kernel already applies, as
@@ -251,9 +253,10 @@ def sample_sensor_bias(rng: np.random.Generator, s: Scenario, ep: Episode) -> Ep
     other draw of an episode as it was.
     """
     b_max = s.randomisation.obs_bias
-    bias = rng.uniform(-b_max, b_max, size=9)
+    n_obs = observation_size(s)
+    bias = rng.uniform(-b_max, b_max, size=n_obs)
     steps = max_guidance_steps(s)
-    noise = np.zeros((steps, 9)) if ep.obs_noise is None else ep.obs_noise
+    noise = np.zeros((steps, n_obs)) if ep.obs_noise is None else ep.obs_noise
     return ep.replace(obs_noise=(1.0 + bias) * (1.0 + noise) - 1.0)
 
 

@@ -228,6 +228,8 @@ def scenario_for(controller: Any, name: str | Scenario = "Optim",
     """
     s = get_scenario(name, overrides, enforce_constraints)
     wanted = dict(getattr(controller, "observation", None) or {})
-    if wanted and observation_settings(s) != wanted:
+    # a setting the policy does not record (it predates the setting) is the default
+    have = observation_settings(s)
+    if wanted and any(have[k] != v for k, v in wanted.items()):
         s = apply_overrides(s, wanted)
     return s

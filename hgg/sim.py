@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from hgg import kernel as kn
-from hgg.params import Scenario
+from hgg.params import Scenario, observation_size
 from hgg.randomisation import Episode
 
 __all__ = ["BatchSim", "check_actions"]
@@ -60,9 +60,10 @@ class BatchSim:
         self.K = np.zeros(n, dtype=np.int64)
         self.P = np.zeros((n, kn.NP))
         self.ANOISE = np.zeros((n, self.kmax, 2))
-        self.ONOISE = np.zeros((n, self.kmax, kn.NOBS))
+        self.n_obs = observation_size(scenario)
+        self.ONOISE = np.zeros((n, self.kmax, self.n_obs))
         self.ACC = np.zeros((n, kn.NA))
-        self.OBS = np.zeros((n, kn.NOBS), dtype=np.float32)
+        self.OBS = np.zeros((n, self.n_obs), dtype=np.float32)
         self.REW = np.zeros(n)
         self.TERM = np.zeros(n, dtype=np.bool_)
         self.TRUNC = np.zeros(n, dtype=np.bool_)

@@ -121,7 +121,8 @@ def test_scenario_for_gives_a_policy_its_own_frame():
     s = scenario_for(_Stub(TRACK), "Short", {"velocity_error_frame": "enu", "lag_s": 2.0})
     assert s.simulation.velocity_error_frame == "track" and s.actuator.lag_s == 2.0
     assert scenario_for(_Stub(), "Short") == get_scenario("Short")  # LQR, NPC: as it is
-    assert observation_settings(Scenario()) == {"velocity_error_frame": "enu"}
+    assert observation_settings(Scenario()) == {"velocity_error_frame": "enu",
+                                                "rotation_inputs": False}
 
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
@@ -157,11 +158,12 @@ def test_an_exported_policy_keeps_its_frame(tmp_path):
     from hgg.policy_io import PolicyLoadError, controller_for_model, export_policy, load_policy
 
     model = _tiny_model("track")
-    assert controller_for_model(model).observation == TRACK
+    full = TRACK | {"rotation_inputs": False}
+    assert controller_for_model(model).observation == full
     out = export_policy(model, None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())
-    assert meta["observation"] == TRACK
-    assert load_policy(out).observation == TRACK
+    assert meta["observation"] == full
+    assert load_policy(out).observation == full
     # a policy exported before the setting existed reads the default frame
     del meta["observation"]
     (out / "policy.json").write_text(json.dumps(meta))

@@ -37,7 +37,8 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     held at 40 deg and AoA commands are ignored. Bank saturates at +-150 deg, AoA at
     [0, 40] deg. NaN or infinite actions raise ``ValueError``.
 
-    **Observation** (``Box(-inf, inf, (9,), float32)``, Eq. 19), each element multiplied by
+    **Observation** (``Box(-inf, inf, (9,), float32)``, Eq. 19; ``(12,)`` with
+    ``rotation_inputs``), each element multiplied by
     (1 + U(-eps_obs, eps_obs)) when sensor noise is on:
 
     ===  =================  =====  ==============================================
@@ -52,6 +53,9 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     6    h_err              m      altitude minus target altitude
     7    alpha              rad    angle of attack
     8    sigma              rad    bank angle
+    9    omega_east         -      with ``rotation_inputs`` only: the Earth's angular
+    10   omega_north        -      velocity as a unit vector, (0, cos lat, sin lat), in
+    11   omega_up           -      the frame of elements 0-2 (not in the paper)
     ===  =================  =====  ==============================================
 
     v_ref has magnitude V_ref = V_targ + (V_init - V_targ)(1 - exp(-d / 2000 km)) and points
@@ -128,7 +132,8 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
         self.scenario: Scenario = s
         self._sim = BatchSim(s, 1)
         self._nominal = nominal_episode(s)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(9,), dtype=np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self._sim.n_obs,),
+                                            dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self._done = True
 

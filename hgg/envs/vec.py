@@ -210,7 +210,7 @@ class GlideVecEnv(VecEnv):
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._actions: np.ndarray | None = None
         self._t0 = time.perf_counter()
-        obs_space = spaces.Box(-np.inf, np.inf, shape=(9,), dtype=np.float32)
+        obs_space = spaces.Box(-np.inf, np.inf, shape=(self.sim.n_obs,), dtype=np.float32)
         act_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         super().__init__(num_envs, obs_space, act_space)
         if seed is not None:

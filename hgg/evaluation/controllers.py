@@ -140,12 +140,22 @@ def check_controller(controller: Any) -> None:
         if not callable(getattr(controller, member, None)):
             raise TypeError(f"{controller!r} is not a Controller: it has no {member}() method")
     obs_dim = getattr(controller, "obs_dim", None)
-    if obs_dim is not None and int(obs_dim) != OBS_DIM:
+    # the env gives 9 elements, 12 with the rotation inputs a policy may carry in its
+    # observation settings (hgg.scenarios.scenario_for sets them in what it flies)
+    from hgg.params import ParameterError, Scenario, observation_size
+
+    try:
+        want = observation_size(Scenario().replace(**dict(getattr(controller, "observation",
+                                                                    None) or {})))
+    except (ParameterError, TypeError):
+        want = OBS_DIM
+    if obs_dim is not None and int(obs_dim) != want:
         raise ModelMismatchError(
             f"controller {getattr(controller, 'name', controller)!r} expects observations of "
-            f"size {obs_dim}, but the glide env produces {OBS_DIM} (Eq. 19: v_err[3], d, V, "
-            "psi_err, h_err, alpha, sigma); it was trained for a different env, refusing to "
-            "evaluate it"
+            f"size {obs_dim}, but the glide env produces {want} (Eq. 19: v_err[3], d, V, "
+            "psi_err, h_err, alpha, sigma"
+            + (", and the Earth's rotation" if want > OBS_DIM else "")
+            + "); it was trained for a different env, refusing to evaluate it"
         )
     act_dim = getattr(controller, "act_dim", None)
     if act_dim is not None and int(act_dim) != 2:
