@@ -227,9 +227,11 @@ def scenario_for(controller: Any, name: str | Scenario = "Optim",
     (the LQR, the predictor-corrector) fly the scenario as it is.
     """
     s = get_scenario(name, overrides, enforce_constraints)
-    wanted = dict(getattr(controller, "observation", None) or {})
+    recorded = getattr(controller, "observation", None)
+    if recorded is None:
+        return s
     # a setting the policy does not record (it predates the setting) is the default
-    have = observation_settings(s)
-    if wanted and any(have[k] != v for k, v in wanted.items()):
+    wanted = observation_settings(Scenario()) | dict(recorded)
+    if observation_settings(s) != wanted:
         s = apply_overrides(s, wanted)
     return s

@@ -140,3 +140,21 @@ def test_a_12_input_policy_exports_loads_and_flies(tmp_path):
 
     with pytest.raises(ModelMismatchError, match="size 12.*produces 9"):
         check_controller(Wrong())
+
+
+def test_a_policy_that_records_nothing_flies_the_defaults():
+    """A policy's settings fill in the defaults for what it does not record: one exported
+    before rotation inputs existed flies without them, whatever the scenario says."""
+
+    class Old:
+        observation = {"velocity_error_frame": "track"}
+
+    class Plain:
+        observation: dict = {}
+
+    s = scenario_for(Old(), "Short", ROT)
+    assert not s.simulation.rotation_inputs and s.simulation.velocity_error_frame == "track"
+    s = scenario_for(Plain(), "Short", ROT | {"velocity_error_frame": "track"})
+    assert not s.simulation.rotation_inputs and s.simulation.velocity_error_frame == "enu"
+    # a default policy flying a default scenario gets it unchanged (same name, same object)
+    assert scenario_for(Plain(), "Short") == get_scenario("Short")
