@@ -38,7 +38,7 @@ def test_shipped_configs_load(name: str) -> None:
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
     main = load_config(MAIN)
-    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r5_freeze_grade_4m.yml")
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r7_speed.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):
@@ -47,6 +47,8 @@ def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750"]
     abl_ev = next(k for n, _c, k in abl.callbacks if n.endswith("DeterministicEvalCallback"))
     assert abl_ev["validation"] == ev["validation"]
+    # the same rule: round 7's speed tier at the paper's 44 m/s
+    assert ev["speed_bar_mps"] == abl_ev["speed_bar_mps"] == 44.0
     # the same training callbacks, with the same settings (the freeze above all)
     for name in ("TruncatedBPTTCallback", "KLServoCallback", "FreezeNormalizationCallback"):
         got = [k for n, _c, k in main.callbacks if n.endswith(name)]

@@ -6,13 +6,14 @@
 #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r5_freeze_grade_4m.yml, the recipe that round 5
-# of the ablation (docs/training.md) chose by the Optim checks and hgg's validation conditions
-# alone: every seed reached the Optim bar, and its worst seed held the validation conditions best
-# (99.95 % against round 3's r3_freeze1m at 99.65 %). That file also logs three Table 6 rows while
-# training (selecting nothing) and keeps every check's policy.
+# Its settings are those of zoo_configs/ablations/r7_speed.yml: round 5's r5_freeze_grade_4m,
+# chosen by the Optim checks and hgg's validation conditions alone (every seed at the Optim bar,
+# worst validation 99.95 % against round 3's 99.65 %), under round 7's rule, which ranked it first
+# again (docs/training.md). That file also logs three Table 6 rows while training (selecting
+# nothing) and keeps every check's policy.
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
-# the Optim bar first, then the worst success over the check and the validation conditions.
+# the Optim bar first, then (round 7's speed tier) a mean terminal speed error within the
+# paper's 44 m/s, then the worst success over the check and the validation conditions.
 # The learning rate falls linearly from 1.5e-3 to 0 over n_timesteps (the zoo's lin_ schedule);
 # the KL servo (Sec. III) steers the clip range to its target and may only lower the rate
 # (lr_factor_max 1). Its target, 0.02, is for SB3's approx_kl after 10 epochs of 4 minibatches;
@@ -69,3 +70,6 @@ hgg/HypersonicGlide-v0:
         seed: 1000000
         validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
         val_episodes: 500
+        # among checks at the Optim bar, those within the paper's 44 m/s mean |V - V_targ|
+        # rank first (round 7; round 5's rule kept a 93 m/s check on one seed of five)
+        speed_bar_mps: 44.0
