@@ -100,12 +100,8 @@ def reselect(run: str | Path, success_bar: float = 0.998,
     checks = read_jsonl(Path(run) / "evaluations.jsonl")
     if not checks:
         raise FileNotFoundError(f"{run}: no checks in evaluations.jsonl")
-    best, best_key = checks[0], selection_key(checks[0], success_bar, speed_bar_mps)
-    for c in checks[1:]:
-        key = selection_key(c, success_bar, speed_bar_mps)
-        if key > best_key:
-            best, best_key = c, key
-    return best
+    # max() returns the first of equal keys, as the callback keeps the earlier check
+    return max(checks, key=lambda c: selection_key(c, success_bar, speed_bar_mps))
 
 
 def apply_rule(run: str | Path, dest: str | Path, success_bar: float = 0.998,

@@ -31,6 +31,7 @@ __all__ = [
     "parameter_names",
     "observation_settings",
     "observation_size",
+    "observation_size_of",
     "OBSERVATION_FIELDS",
     "VELOCITY_ERROR_FRAMES",
 ]
@@ -526,6 +527,16 @@ def observation_size(scenario: Scenario) -> int:
     """Number of observation elements a scenario produces: 9 (Eq. 19), 12 with
     :attr:`Simulation.rotation_inputs`."""
     return 12 if scenario.simulation.rotation_inputs else 9
+
+
+def observation_size_of(settings: Mapping[str, Any]) -> int:
+    """:func:`observation_size` of the default scenario with these observation settings (a
+    policy's, ``{field: value}`` of :data:`OBSERVATION_FIELDS`).
+
+    Raises:
+        ParameterError: a bad setting.
+    """
+    return observation_size(Scenario().replace(**dict(settings)))
 
 
 def observation_settings(scenario: Scenario) -> dict[str, Any]:

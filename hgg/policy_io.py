@@ -30,6 +30,7 @@ import numpy as np
 import torch as th
 
 from hgg.envs.vec import GlideVecEnv
+from hgg.params import observation_size_of
 from hgg.shipped import shipped_path
 
 __all__ = [
@@ -86,7 +87,7 @@ class PolicyController:
         self.policy = policy
         self.observation = _check_observation(observation or {}, name)
         #: observation elements it reads (9, or 12 with rotation inputs)
-        self.obs_dim = _obs_size(self.observation)
+        self.obs_dim = observation_size_of(self.observation)
         self.policy.set_training_mode(False)
         self.name = name
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
@@ -143,13 +144,6 @@ def _check_observation(obs: Any, where: Any) -> dict[str, Any]:
     except ParameterError as exc:
         raise PolicyLoadError(f"{where}: bad observation settings: {exc}") from None
     return dict(obs)
-
-
-def _obs_size(observation: dict[str, Any]) -> int:
-    """Observation elements of a policy with these (validated) observation settings."""
-    from hgg.params import Scenario, observation_size
-
-    return observation_size(Scenario().replace(**observation))
 
 
 def _training_observation(model: Any) -> dict[str, Any]:
@@ -241,7 +235,7 @@ def _check_sizes(obs_dim: int, act_dim: int, where: Path,
                  observation: dict[str, Any] | None = None) -> None:
     """Refuse sizes that differ from what the env gives with the policy's observation
     settings (9 elements, 12 with rotation inputs) and takes (2 actions)."""
-    want = _obs_size(observation or {})
+    want = observation_size_of(observation or {})
     if obs_dim != want or act_dim != ACT_DIM:
         extra = f" with {observation}" if observation else ""
         raise PolicyLoadError(

@@ -142,11 +142,10 @@ def check_controller(controller: Any) -> None:
     obs_dim = getattr(controller, "obs_dim", None)
     # the env gives 9 elements, 12 with the rotation inputs a policy may carry in its
     # observation settings (hgg.scenarios.scenario_for sets them in what it flies)
-    from hgg.params import ParameterError, Scenario, observation_size
+    from hgg.params import ParameterError, observation_size_of
 
     try:
-        want = observation_size(Scenario().replace(**dict(getattr(controller, "observation",
-                                                                    None) or {})))
+        want = observation_size_of(getattr(controller, "observation", None) or {})
     except (ParameterError, TypeError):
         want = OBS_DIM
     if obs_dim is not None and int(obs_dim) != want:
