@@ -123,10 +123,12 @@ NP = 13
     C_VSIGMA,
     C_MBONUS,
     C_MSIGMA,
+    C_ABONUS,
+    C_ASIGMA,
     C_VFRAME,
     C_PROFILE_N,
-) = range(44)
-NC = 44
+) = range(46)
+NC = 46
 """Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
 with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
 (ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""
@@ -209,12 +211,13 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     c[C_KHEAT] = sim.heating_coeff
     c[C_ENFORCE] = 1.0 if sim.enforce_constraints else 0.0
     # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim), and the
-    # optional graded terminal speed and miss terms (weights 0 by default).
+    # optional graded terminal speed, miss and altitude terms (weights 0 by default).
     rw = s.reward
     c[C_BETA], c[C_BONUS] = rw.ctrl_weight, rw.bonus
     c[C_R_LIM], c[C_H_LIM] = rw.bonus_miss_m, rw.bonus_alt_m
     c[C_VBONUS], c[C_VSIGMA] = rw.speed_bonus, rw.speed_sigma_mps
     c[C_MBONUS], c[C_MSIGMA] = rw.miss_bonus, rw.miss_sigma_m
+    c[C_ABONUS], c[C_ASIGMA] = rw.alt_bonus, rw.alt_sigma_m
     c[C_VFRAME] = 1.0 if sim.velocity_error_frame == "track" else 0.0
     if m.vref_profile:
         prof = load_profile(m.vref_profile)
@@ -626,6 +629,9 @@ def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TR
                 if c[C_MBONUS] > 0.0:
                     dm = miss / c[C_MSIGMA]
                     reward += c[C_MBONUS] * math.exp(-dm * dm)
+                if c[C_ABONUS] > 0.0:
+                    dh = h_err / c[C_ASIGMA]
+                    reward += c[C_ABONUS] * math.exp(-dh * dh)
         ex, ey, ez, nx, ny, nz = east_north(tlon, tlat)
         vx, vy, vz = unit_vector(x[S_THETA], x[S_PHI])
         xprev = np.empty(NX)

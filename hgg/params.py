@@ -348,12 +348,14 @@ class Reward:
 
     r = exp(-|v_err|^2 / (0.1 V)^2) + ctrl_weight * |u| at every guidance step, plus
     ``bonus`` when the episode ends within ``bonus_miss_m`` and ``bonus_alt_m`` of the
-    target; the defaults are the paper's. Two terms are not in the paper (their default
+    target; the defaults are the paper's. Three terms are not in the paper (their default
     weights are 0). An episode that earns the bonus also earns
     ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``, so the terminal speed the
     paper reports (Table 7, "V err") is scored, and
     ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)``, so the miss is graded inside the hit
-    radius, where Eq. 20 pays the same bonus for 10 m as for 900 m.
+    radius, where Eq. 20 pays the same bonus for 10 m as for 900 m, and
+    ``alt_bonus * exp(-h_err^2 / alt_sigma_m^2)``, which grades the terminal altitude error the
+    same way inside the 1 km window.
 
     Attributes:
         ctrl_weight: beta, the weight of the control-effort norm; negative, a penalty [-].
@@ -364,6 +366,8 @@ class Reward:
         speed_sigma_mps: width of the terminal speed term [m/s].
         miss_bonus: weight of the graded terminal miss term; 0 leaves Eq. 20 as printed [-].
         miss_sigma_m: width of the graded miss term [m].
+        alt_bonus: weight of the graded terminal altitude term; 0 leaves Eq. 20 as printed [-].
+        alt_sigma_m: width of the graded altitude term [m].
     """
 
     ctrl_weight: float = -0.1
@@ -374,6 +378,8 @@ class Reward:
     speed_sigma_mps: float = 50.0
     miss_bonus: float = 0.0
     miss_sigma_m: float = 150.0
+    alt_bonus: float = 0.0
+    alt_sigma_m: float = 150.0
 
     def __post_init__(self) -> None:
         _finite(self)
@@ -385,6 +391,8 @@ class Reward:
         _check(self.speed_sigma_mps > 0, "Reward.speed_sigma_mps must be positive")
         _check(self.miss_bonus >= 0, "Reward.miss_bonus must be >= 0")
         _check(self.miss_sigma_m > 0, "Reward.miss_sigma_m must be positive")
+        _check(self.alt_bonus >= 0, "Reward.alt_bonus must be >= 0")
+        _check(self.alt_sigma_m > 0, "Reward.alt_sigma_m must be positive")
 
 
 _SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation", "reward")

@@ -418,6 +418,27 @@ def test_graded_miss_term_pays_a_gaussian_of_the_miss_on_a_hit(lat_off_m):
     assert m1 == m0
 
 
+@pytest.mark.parametrize("alt_above", [500.0, 1200.0, 1500.0])
+def test_graded_altitude_term_pays_a_gaussian_of_the_altitude_error_on_a_hit(alt_above):
+    """The optional altitude term adds w exp(-(h_err / sigma)^2) to a hit's last reward only.
+
+    Flight straight over the target from ``alt_above`` m above the target altitude: over the
+    40 km the vehicle sinks some 1.3-1.6 km, so it ends below the target altitude, inside the
+    1 km window, by an amount that depends on the start height.
+    """
+    over = {"alt_bonus": 6.0, "alt_sigma_m": 500.0}
+    r0, info0 = _final_approach(40e3, 1500.0, alt_above)
+    r1, info1 = _final_approach(40e3, 1500.0, alt_above, over)
+    assert info1["success"] is True and info1["alt_err_m"] == info0["alt_err_m"]
+    h_err = info1["alt_err_m"]
+    assert -1000.0 < h_err < 0.0
+    assert r1 - r0 == pytest.approx(6.0 * math.exp(-(h_err / 500.0) ** 2), rel=1e-9)
+    # an altitude miss (beyond the 1 km window) earns no altitude term
+    m0, _ = _final_approach(40e3, 1500.0, 3000.0)
+    m1, _ = _final_approach(40e3, 1500.0, 3000.0, over)
+    assert m1 == m0
+
+
 def test_closest_approach_is_interpolated():
     """Target 500 m north of an equatorial eastward track: the closest approach is 500 m."""
     env = GlideEnv("Ideal", enforce_constraints=False)

@@ -210,7 +210,8 @@ def test_parameter_names_are_unique_and_complete():
 # -- errors ------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(("name", "value"), [("speed_sigma_mps", 0.0), ("speed_bonus", -1.0),
                                              ("ctrl_weight", 0.1), ("bonus_miss_m", -5.0),
-                                             ("miss_bonus", -2.0), ("miss_sigma_m", 0.0)])
+                                             ("miss_bonus", -2.0), ("miss_sigma_m", 0.0),
+                                             ("alt_bonus", -1.0), ("alt_sigma_m", -3.0)])
 def test_bad_reward_settings_are_named(name, value):
     with pytest.raises(ParameterError, match=f"Reward.{name}"):
         apply_overrides(Scenario(), {name: value})
@@ -218,8 +219,8 @@ def test_bad_reward_settings_are_named(name, value):
 
 def test_default_reward_is_the_papers_eq_20():
     r = Scenario().reward
-    assert (r.ctrl_weight, r.bonus, r.bonus_miss_m, r.bonus_alt_m, r.speed_bonus, r.miss_bonus) \
-        == (-0.1, 20.0, 1000.0, 1000.0, 0.0, 0.0)
+    assert (r.ctrl_weight, r.bonus, r.bonus_miss_m, r.bonus_alt_m, r.speed_bonus, r.miss_bonus,
+            r.alt_bonus) == (-0.1, 20.0, 1000.0, 1000.0, 0.0, 0.0, 0.0)
     assert isinstance(get_scenario("Optim").reward, Reward)
 
 

@@ -77,9 +77,10 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     the bonus is paid when the episode terminates (not by a constraint violation) with miss
     < 1 km and |altitude error| < 1 km. These are the defaults of
     :class:`~hgg.params.Reward` (the scenario's ``reward`` section), which can also add
-    graded terminal terms on a hit, ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``
-    and ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)`` (not in the paper; weights 0 unless
-    set, e.g. ``overrides={"speed_bonus": 10.0, "miss_bonus": 10.0}``).
+    graded terminal terms on a hit, ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``,
+    ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)`` and
+    ``alt_bonus * exp(-h_err^2 / alt_sigma_m^2)`` (not in the paper; weights 0 unless set,
+    e.g. ``overrides={"speed_bonus": 10.0, "miss_bonus": 10.0}``).
 
     **Episode end**: *terminated* when altitude < 10 km, |heading error| > 90 deg (the vehicle
     has passed the target), or, with ``enforce_constraints``, when the heating rate exceeds
