@@ -1,6 +1,6 @@
 # Round-13 recipe 'r13_lr_const': the main recipe (r7_speed: round 5's training, round 7's rule)
-# with a constant learning rate of 1.5e-3 instead of a linear decay to 0 (the KL servo may still
-# only lower the rate's effect through the clip range). Issue 12 lists the learning-rate schedule
+# with a constant base learning rate of 1.5e-3 instead of a linear decay to 0 (the KL servo
+# still scales it by a factor of at most 1). Issue 12 lists the learning-rate schedule
 # among the leads; round 1's lr_const never ran. Round 12 (the rotation recipe over 8M steps, its
 # decay stretched) kept improving its Optim checks past the point where round 9's 5M decay
 # reached 0: seed 1 was at the bar at 9 of its last 12 checks. Chosen from checks only; fixed
