@@ -59,7 +59,7 @@ EVAL_CASES = [
     (["--workers", "0"], "--workers must be >= 1, got 0"),
     (["--workers", "-2"], "--workers must be >= 1, got -2"),
     (["--chunk-size", "0"], "--chunk-size must be >= 1, got 0"),
-    (["--set", "foo=1"], "--set: unknown parameter 'foo'; valid names: alt_floor_m"),
+    (["--set", "foo=1"], "--set: unknown parameter 'foo'; valid names: alt_bonus, alt_floor_m"),
     (["--set", "lag_s=abc"], "--set: override actuator.lag_s: expected a number, got 'abc'"),
     (["--set", "lag_s=-1"], "--set: Actuator.lag_s = -1.0: must be >= 0"),
     (["--set", "lag_s"], "--set expects NAME=VALUE, got 'lag_s'"),
