@@ -423,7 +423,7 @@ def test_graded_altitude_term_pays_a_gaussian_of_the_altitude_error_on_a_hit(alt
     """The optional altitude term adds w exp(-(h_err / sigma)^2) to a hit's last reward only.
 
     Flight straight over the target from ``alt_above`` m above the target altitude: over the
-    40 km the vehicle sinks some 1.3-1.6 km, so it ends below the target altitude, inside the
+    40 km the vehicle sinks some 1.4-1.6 km, so it ends below the target altitude, inside the
     1 km window, by an amount that depends on the start height.
     """
     over = {"alt_bonus": 6.0, "alt_sigma_m": 500.0}
