@@ -1,8 +1,9 @@
 # Round-11 recipe 'r11_rot_alt': round 9's r9_rot_5m_v10 (rotation inputs, 5M env steps,
 # doubled speed term, round 7's rule) plus a graded terminal altitude term,
 # 10 exp(-(h_err / 150 m)^2) on a hit (Reward.alt_bonus, new in round 11). Chosen from the
-# training scenario's checks only: r9_rot_5m_v10 seed 0's kept policy, flown on 1000 Optim
-# episodes on the check seeds (hgg eval --scenarios Optim --seed 1000000), ends more than 300 m
+# training scenario only: r9_rot_5m_v10 seed 0's kept policy, flown on 1000 Optim
+# episodes (hgg eval --scenarios Optim --seed 1000000: user seed 1,000,000, a block of episode
+# seeds that are neither the checks' nor the test's), ends more than 300 m
 # above the target altitude in 12 % of them, and those episodes carry the large misses (mean
 # 148 m, max 397 m, against 51-63 m below 300 m); Eq. 20 pays the same bonus for any altitude
 # error under 1 km. Fixed before its first run.
