@@ -15,6 +15,7 @@ from typing import Any
 from stable_baselines3.common.callbacks import BaseCallback
 
 from callbacks._every import Every
+from callbacks.weight_average import PolicyAverage
 
 __all__ = ["DeterministicEvalCallback", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "meets_bar",
            "apply_rule", "reselect", "selection_key"]
@@ -172,6 +173,14 @@ class DeterministicEvalCallback(BaseCallback):
             rank first. ``None`` (default): the rule of rounds 1-6, which ignores the speed.
         keep_checks: also export every check's policy to ``checks/step_<n>/`` (about 250 kB
             each), so that a run's checks can be studied afterwards.
+        average: with ``{decay: d, after_steps: n}``, fly, rank and export an exponential
+            moving average of the policy's weights instead of its last iterate, once the
+            average has started (:class:`callbacks.weight_average.PolicyAverage`: one update
+            per rollout from ``n`` env steps on, weight ``d`` kept per update). Checks before
+            that fly the iterate. Each check records which (``weights``: ``"average"`` or
+            ``"iterate"``). Training uses the raw weights throughout; ``final/`` is the iterate.
+            The average is saved beside the log at every rollout (``weight_average.pt``), so
+            a resumed run continues it. ``None`` (default): the iterate, as before.
         verbose: 1 prints one line per evaluation.
     """
 
@@ -189,6 +198,7 @@ class DeterministicEvalCallback(BaseCallback):
         success_bar: float = 0.998,
         speed_bar_mps: float | None = None,
         keep_checks: bool = False,
+        average: dict[str, Any] | None = None,
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
@@ -213,6 +223,12 @@ class DeterministicEvalCallback(BaseCallback):
             raise ValueError(f"speed_bar_mps must be positive or None, got {speed_bar_mps!r}")
         self.speed_bar_mps = None if speed_bar_mps is None else float(speed_bar_mps)
         self.keep_checks = bool(keep_checks)
+        self.average: PolicyAverage | None = None
+        if average is not None:
+            if not isinstance(average, dict) or set(average) - {"decay", "after_steps"}:
+                raise ValueError("average must be a mapping with keys decay and after_steps, "
+                                 f"got {average!r}")
+            self.average = PolicyAverage(**average)
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
@@ -254,6 +270,16 @@ class DeterministicEvalCallback(BaseCallback):
                 if self._restart_best:
                     self.best_key = None
                 self._wall_offset = self._earlier_training_wall(eval_wall)
+            if self.average is not None:
+                m: Any = self.model
+                msg = self.average.restore(self._average_file(), int(m.num_timesteps),
+                                           int(m.n_steps) * int(m.n_envs))
+                if self.verbose and self.model.num_timesteps > 0:
+                    print(msg, flush=True)
+
+    def _average_file(self) -> Path:
+        assert self.save_path is not None
+        return self.save_path / "weight_average.pt"
 
     def _drop_lost_future(self, log: Path) -> list[dict[str, Any]]:
         """The checks of ``log`` up to the resumed model's step; later ones are set aside.
@@ -358,9 +384,24 @@ class DeterministicEvalCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         m: Any = self.model
+        if self.average is not None:
+            # the weights of the last update, before this rollout's update is applied
+            self.average.update(m.policy, m.num_timesteps)
+            if self.save_path and self.average.active:
+                self.average.save(self._average_file())
         if not self._every.due(m.num_timesteps):
             return
+        if self.average is None:
+            self._check(m)
+            return
+        with self.average.swapped_in(m.policy) as averaged:
+            self._check(m, "average" if averaged else "iterate")
+
+    def _check(self, m: Any, weights: str | None = None) -> None:
+        """Fly a check with the policy's present weights, log it, keep it if it is best."""
         s = self.evaluate()
+        if weights is not None:
+            s["weights"] = weights
         self.history.append(s)
         for k in ("success_rate", "violation_rate", "miss_mean_m", "miss_max_m",
                   "alt_err_mean_m", "speed_err_mean_mps"):

@@ -1,0 +1,54 @@
+# Round-17 recipe 'r17_g995_avg': round 13's r13_gamma995 (the runner-up: every seed at the bar
+# by 2.5M steps, check speed errors 14-20 m/s, worst validation one episode in 2000 behind
+# r7_speed) with round 17's averaged checks (see r17_avg.yml): one update per rollout from 1M env
+# steps on, 0.95 kept per update. Training is round 13's bit for bit. Chosen from checks and
+# validation conditions only; fixed before its first run.
+#   hgg study --config zoo_configs/ablations/r17_avg.yml --config zoo_configs/ablations/r17_g995_avg.yml \
+#       --seeds 0,1,2 --episodes 2000 --out docs/study/round17 --runs-dir runs/round17
+# Exponent numbers need a dot and a signed exponent (1.0e-3).
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 4000000
+  policy: hgg.policies.FusedLstmPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: lin_1.5e-3
+  clip_range: 0.2
+  gamma: 0.995
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch:
+      pi: [20]
+      vf: [5]
+    activation_fn: tanh
+  env_kwargs:
+    scenario: Optim
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
+  callback:
+  - callbacks.episode_stats.EpisodeStatsCallback
+  - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+  - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+  - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
+  - callbacks.evaluation.DeterministicEvalCallback:
+      eval_freq: 250000
+      n_episodes: 500
+      seed: 1000000
+      validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+      val_episodes: 500
+      keep_checks: true
+      speed_bar_mps: 44.0
+      average: {decay: 0.95, after_steps: 1000000}
+  - callbacks.monitor.ScenarioMonitorCallback:
+      scenarios: [Short, PV=10, Divert=1.0-480]
+      eval_freq: 250000
+      n_episodes: 200
