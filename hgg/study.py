@@ -19,6 +19,10 @@ the jobs it finished (in ``study.csv`` or a job's ``result.csv``) and continues 
 
 Jobs run one per worker process (``--jobs``, default: the machine's cores, one torch thread
 each), or on a Ray cluster (``--backend ray``).
+
+A page may set recipes of several rounds side by side: ``--rows-from DIR`` (repeatable) takes
+the finished jobs of another runs folder instead of running them, and ``--report`` runs
+nothing at all and writes the page from the finished jobs, naming those that are missing.
 """
 
 from __future__ import annotations
@@ -78,6 +82,10 @@ class JobsFailed(RuntimeError):
     def __init__(self, failures: list[str]) -> None:
         super().__init__(f"{len(failures)} job(s) failed: " + "; ".join(failures))
         self.failures = failures
+
+
+class NothingToReport(ValueError):
+    """``--report`` found no finished job to write a page from."""
 
 
 @dataclass(frozen=True)
@@ -272,15 +280,21 @@ def _progress_of(runs_dir: str, job: Job) -> int:
         return 0
 
 
-def _done_jobs(out: Path, runs_dir: str, jobs: Sequence[Job], episodes: int) -> pd.DataFrame:
-    """Rows of jobs already finished, from study.csv and the jobs' result.csv files."""
+def _done_jobs(out: Path, runs_dirs: Sequence[str | Path], jobs: Sequence[Job],
+               episodes: int) -> pd.DataFrame:
+    """Rows of jobs already finished, from study.csv and the jobs' result.csv files.
+
+    ``runs_dirs`` are searched in order and a later folder's rows replace an earlier one's for
+    the same (config, seed, scenario); the study's own runs folder comes last.
+    """
     frames = []
     if (out / "study.csv").is_file():
         frames.append(pd.read_csv(out / "study.csv"))
-    for job in jobs:
-        res = job_dir(runs_dir, job) / "result.csv"
-        if res.is_file():
-            frames.append(pd.read_csv(res))
+    for runs_dir in runs_dirs:
+        for job in jobs:
+            res = job_dir(runs_dir, job) / "result.csv"
+            if res.is_file():
+                frames.append(pd.read_csv(res))
     if not frames:
         return pd.DataFrame(columns=list(STUDY_COLUMNS))
     df = pd.concat(frames, ignore_index=True)
@@ -319,6 +333,8 @@ def study(
     chunk_size: int | None = None,
     ray_address: str | None = None,
     note: str | None = None,
+    rows_from: Sequence[str | Path] = (),
+    report: bool = False,
 ) -> pd.DataFrame:
     """Run (or continue) a study; returns the ``study.csv`` frame. See the module docstring.
 
@@ -336,14 +352,33 @@ def study(
         chunk_size: episodes per batched env in the tests (default: the evaluation's).
         ray_address: Ray cluster address (backend ray).
         note: a paragraph for the page (``--note``).
+        rows_from: further runs folders holding finished jobs (``--rows-from``): a job
+            finished in one of them is taken from there and not run again, as when a round
+            sets a recipe of an earlier round beside its new ones.
+        report: train and test nothing (``--report``): write the page from the finished
+            jobs alone, and name the jobs that are missing.
+
+    Raises:
+        NothingToReport: with ``report``, when none of the jobs has finished.
     """
     out = Path(out)
     runs = str(Path(runs_dir) if runs_dir is not None else out / "runs")
     all_jobs = [Job(str(c), int(s)) for c in configs for s in seeds]
-    done = _done_jobs(out, runs, all_jobs, episodes)
+    done = _done_jobs(out, [*rows_from, runs], all_jobs, episodes)
     todo = [j for j in all_jobs if not _is_done(done, j)]
     names = [Path(c).stem for c in configs]
     rows = done[done["config"].isin(names)] if len(done) else done
+    if report:
+        # the page holds the finished jobs asked for, whole: no other seeds, no partial rows
+        ok = {(j.name, j.seed) for j in all_jobs if _is_done(done, j)}
+        if todo:
+            print("hgg study: not finished, left off the page: "
+                  + ", ".join(f"{j.name} seed {j.seed}" for j in todo), file=sys.stderr)
+        if not ok:
+            raise NothingToReport("--report: none of the jobs has finished; nothing to write")
+        rows = rows[[(c, int(sd)) in ok for c, sd in zip(rows["config"], rows["seed"], strict=True)]]
+        _write(out, rows, names, note)
+        return rows.reindex(columns=list(STUDY_COLUMNS))
     if todo:
         print(f"hgg study: {len(all_jobs) - len(todo)} of {len(all_jobs)} jobs done; "
               f"running {len(todo)}", flush=True)
@@ -760,6 +795,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--chunk-size", type=int, default=None, help="episodes per batched env")
     p.add_argument("--no-progress", action="store_true", help="no progress display")
     p.add_argument("--note", default=None, help="a paragraph for the page (provenance, etc.)")
+    p.add_argument("--rows-from", action="append", default=[], metavar="RUNS_DIR",
+                   help="another runs folder whose finished jobs are taken, not run again "
+                        "(repeatable)")
+    p.add_argument("--report", action="store_true",
+                   help="train and test nothing: write the page from the finished jobs")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -782,6 +822,9 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out)
         if out.exists() and not out.is_dir():
             raise ValueError(f"--out {out}: exists and is not a folder")
+        for d in args.rows_from:
+            if not Path(d).is_dir():
+                raise ValueError(f"--rows-from {d}: no such folder")
     except (ConfigError, ValueError, FileNotFoundError) as exc:
         print(f"hgg study: error: {exc}", file=sys.stderr)
         return 2
@@ -798,7 +841,11 @@ def run(args: argparse.Namespace) -> int:
         study(args.config, seeds, args.episodes, out, args.runs_dir, args.jobs, args.backend,
               args.eval_seed, None if args.n_timesteps is None else int(args.n_timesteps),
               progress=not args.no_progress, chunk_size=args.chunk_size,
-              ray_address=args.ray_address, note=args.note)
+              ray_address=args.ray_address, note=args.note, rows_from=args.rows_from,
+              report=args.report)
+    except NothingToReport as exc:
+        print(f"hgg study: error: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("hgg study: interrupted; run the same command again to continue", file=sys.stderr)
         return 130

@@ -324,3 +324,54 @@ def test_recipe_choice_speed_tier() -> None:
     # without the column (studies before round 7) validation decides, as before
     old = pd.DataFrame(rows).drop(columns=["check_speed_err_mps"])
     assert recipe_choice(old, ["a", "b"])["recipe"].tolist() == ["a", "b"]
+
+
+def _job_rows(config: str, seed: int, success: float) -> pd.DataFrame:
+    """The result.csv of a finished job, every test row and validation condition."""
+    scen = list(TEST_SCENARIOS) + list(VALIDATION_SCENARIOS)
+    return pd.DataFrame([{c: None for c in STUDY_COLUMNS} | {
+        "config": config, "seed": seed, "scenario": s, "episodes": 20, "success_pct": success,
+        "violation_pct": 0.0, "miss_mean_m": 40.0, "miss_max_m": 90.0, "alt_err_mean_m": 20.0,
+        "speed_err_mean_mps": 30.0, "train_steps": 1e6, "train_wall_s": 100.0,
+        "bar_steps": 1e6, "bar_wall_s": 100.0, "run_steps": 2e6, "run_wall_s": 200.0,
+    } for s in scen], columns=list(STUDY_COLUMNS))
+
+
+def test_report_sets_rows_of_several_runs_folders_side_by_side_and_trains_nothing(
+        tmp_path: Path, capsys) -> None:
+    from hgg.cli import main
+
+    new = _tiny_config(tmp_path / "new.yml")
+    old = _tiny_config(tmp_path / "old.yml")
+    here, earlier = tmp_path / "runs_now", tmp_path / "runs_then"
+    for runs, name, seeds in ((here, "new", (0,)), (earlier, "old", (0, 1))):
+        for seed in seeds:
+            d = runs / name / f"seed_{seed}"
+            d.mkdir(parents=True)
+            _job_rows(name, seed, 99.0 + seed).to_csv(d / "result.csv", index=False)
+    out = tmp_path / "page"
+    args = ["study", "--config", str(old), "--config", str(new), "--seeds", "0,1",
+            "--episodes", "20", "--out", str(out), "--runs-dir", str(here),
+            "--rows-from", str(earlier), "--report"]
+    assert main(args) == 0
+    assert "not finished, left off the page: new seed 1" in capsys.readouterr().err
+    df = pd.read_csv(out / "study.csv")
+    assert sorted(set(zip(df["config"], df["seed"], strict=True))) == [("new", 0), ("old", 0), ("old", 1)]
+    page = (out / "README.md").read_text()
+    assert page.index("## old") < page.index("## new")  # the order of --config
+    assert not (here / "new" / "seed_1").exists()  # nothing was trained
+    # without --report, jobs finished in a --rows-from folder are taken, not run again
+    capsys.readouterr()
+    again = ["study", "--config", str(old), "--config", str(new), "--seeds", "0", "--episodes",
+             "20", "--out", str(tmp_path / "p2"), "--runs-dir", str(here), "--rows-from",
+             str(earlier), "--no-progress"]
+    assert main(again) == 0
+    assert "running" not in capsys.readouterr().out
+    assert set(pd.read_csv(tmp_path / "p2" / "study.csv")["config"]) == {"old", "new"}
+    # a folder that does not exist, or nothing finished, is a clear error
+    assert main([*args[:-2], "--rows-from", str(tmp_path / "nowhere"), "--report"]) == 2
+    assert "--rows-from" in capsys.readouterr().err
+    empty = ["study", "--config", str(new), "--seeds", "3", "--out", str(tmp_path / "e"),
+             "--runs-dir", str(here), "--report"]
+    assert main(empty) == 2
+    assert "none of the jobs has finished" in capsys.readouterr().err
