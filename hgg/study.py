@@ -249,14 +249,23 @@ def _watch_parent() -> None:
     threading.Thread(target=watch, daemon=True, name="hgg-parent-watch").start()
 
 
-def _stop_file(runs_dir: str) -> Path:
-    return Path(runs_dir) / ".study-stop"
+def _stop_file(runs_dir: str, owner: int) -> Path:
+    """The flag a stopping study raises for its own queued jobs.
+
+    It names the study process (``owner``, its pid): two studies may share a runs folder,
+    and stopping one must not stop the other.
+    """
+    return Path(runs_dir) / f".study-stop-{owner}"
 
 
 def _job_entry(job: Job, runs_dir: str, episodes: int, eval_seed: int,
-               n_timesteps: int | None, chunk_size: int | None) -> list[dict[str, Any]]:
-    """Worker-process entry: one torch thread; stops cleanly if the study process dies."""
-    if _stop_file(runs_dir).exists():  # the study is stopping: start nothing new
+               n_timesteps: int | None, chunk_size: int | None,
+               stop_flag: str | None = None) -> list[dict[str, Any]]:
+    """Worker-process entry: one torch thread; stops cleanly if the study process dies.
+
+    ``stop_flag``: a file whose presence means the study is stopping (start nothing new).
+    """
+    if stop_flag is not None and Path(stop_flag).exists():
         raise KeyboardInterrupt
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     _watch_parent()
@@ -448,14 +457,14 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
               totals: dict[Job, int], progress: bool) -> None:
     display = _Display(todo, totals, args[0], progress)
     state: dict[Job, str] = {}
-    stop = _stop_file(args[0])
+    stop = _stop_file(args[0], os.getpid())
     stop.unlink(missing_ok=True)
     failed: list[str] = []
     pool = cf.ProcessPoolExecutor(n_workers, mp_context=mp.get_context("spawn"))
     try:
         # Signals are acted on between waits, never inside one (see hgg.interrupts).
         with signals_deferred() as check:
-            futs = {pool.submit(_job_entry, j, *args): j for j in todo}
+            futs = {pool.submit(_job_entry, j, *args, str(stop)): j for j in todo}
             pending = set(futs)
             shown = -math.inf
             while pending:
@@ -493,6 +502,7 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
             except (ProcessLookupError, OSError):
                 pass
         pool.shutdown(wait=True, cancel_futures=True)
+        stop.unlink(missing_ok=True)  # every worker has ended: the flag has done its work
         raise
     finally:
         display.close()

@@ -375,3 +375,23 @@ def test_report_sets_rows_of_several_runs_folders_side_by_side_and_trains_nothin
              "--runs-dir", str(here), "--report"]
     assert main(empty) == 2
     assert "none of the jobs has finished" in capsys.readouterr().err
+
+
+def test_stopping_one_study_does_not_stop_another_in_the_same_runs_folder(tmp_path: Path) -> None:
+    """The stop flag belongs to the study that raised it (its pid), not to the runs folder."""
+    from hgg.study import Job, _job_entry, _stop_file, study
+
+    cfg = _tiny_config(tmp_path / "tiny.yml")
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    other = _stop_file(str(runs), 999_999)  # another study in this folder is stopping
+    other.touch()
+    df = study([str(cfg)], [0], episodes=2, out=tmp_path / "s", runs_dir=runs, jobs=1,
+               progress=False)
+    assert set(df["seed"]) == {0} and other.exists()  # ran, and left the other's flag alone
+    # a job of the study whose flag is up does not start
+    mine = tmp_path / "flag"
+    mine.touch()
+    with pytest.raises(KeyboardInterrupt):
+        _job_entry(Job(str(cfg), 1), str(runs), 2, 0, None, None, stop_flag=str(mine))
+    assert not (runs / "tiny" / "seed_1").exists()
