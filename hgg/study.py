@@ -464,7 +464,8 @@ def _run_pool(todo: list[Job], args: tuple, n_workers: int, finished: Any,
     try:
         # Signals are acted on between waits, never inside one (see hgg.interrupts).
         with signals_deferred() as check:
-            futs = {pool.submit(_job_entry, j, *args, str(stop)): j for j in todo}
+            job_args: tuple[Any, ...] = (*args, str(stop))
+            futs = {pool.submit(_job_entry, j, *job_args): j for j in todo}
             pending = set(futs)
             shown = -math.inf
             while pending:
