@@ -1,0 +1,55 @@
+# Round-21 recipe 'r21_logstd_v10': round 20's r20_logstd with the graded speed term twice as
+# heavy, 10 exp(-(dV / 50 m/s)^2) on a hit instead of 5 (round 9's r9_rot_5m_v10 weight). Round
+# 20's two seeds held every validation condition at 99.95-100 % and reached the Optim bar at
+# 1.26M and 2.26M steps (170 and 308 s with the cores shared), but their kept checks arrive at
+# 115 and 131 m/s on their own Optim checks, outside the rule's 44 m/s tier. Chosen from checks
+# and validation conditions only; fixed before its first run.
+#   hgg study --config zoo_configs/ablations/r21_logstd_v10.yml --seeds 0,1,2 --episodes 2000 \
+#       --out /tmp/r21 --runs-dir runs/round21
+# Exponent numbers need a dot and a signed exponent (1.0e-3).
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 4000000
+  policy: hgg.policies.FusedLstmPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: lin_1.5e-3
+  clip_range: 0.2
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch:
+      pi: [20]
+      vf: [5]
+    activation_fn: tanh
+    log_std_init: -1.0
+  env_kwargs:
+    scenario: Optim
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 50.0}
+  callback:
+  - callbacks.episode_stats.EpisodeStatsCallback
+  - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+  - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+  - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
+  - callbacks.evaluation.DeterministicEvalCallback:
+      eval_freq: 250000
+      n_episodes: 500
+      seed: 1000000
+      validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+      val_episodes: 500
+      keep_checks: true
+      speed_bar_mps: 44.0
+  - callbacks.monitor.ScenarioMonitorCallback:
+      scenarios: [Short, PV=10, Divert=1.0-480]
+      eval_freq: 250000
+      n_episodes: 200
