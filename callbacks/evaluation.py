@@ -274,7 +274,7 @@ class DeterministicEvalCallback(BaseCallback):
                 m: Any = self.model
                 msg = self.average.restore(self._average_file(), int(m.num_timesteps),
                                            int(m.n_steps) * int(m.n_envs))
-                if self.verbose and self.model.num_timesteps > 0:
+                if self.verbose and m.num_timesteps > 0:
                     print(msg, flush=True)
 
     def _average_file(self) -> Path:

@@ -17,7 +17,6 @@ different input scalings do not average into anything meaningful.
 from __future__ import annotations
 
 import contextlib
-import os
 import pickle
 from collections.abc import Iterator
 from pathlib import Path
@@ -96,11 +95,12 @@ class PolicyAverage:
 
     def save(self, path: str | Path) -> None:
         """Write the average to ``path`` (atomically: a kill leaves the old file or the new)."""
-        path = Path(path)
-        tmp = path.with_name(path.name + ".tmp")
-        torch.save({"decay": self.decay, "after_steps": self.after_steps, "updates": self.updates,
-                    "timesteps": self.timesteps, "state": self.state}, tmp)
-        os.replace(tmp, path)
+        from hgg.io_utils import atomic_path
+
+        with atomic_path(path) as tmp:
+            torch.save({"decay": self.decay, "after_steps": self.after_steps,
+                        "updates": self.updates, "timesteps": self.timesteps,
+                        "state": self.state}, tmp)
 
     def restore(self, path: str | Path, timesteps: int, rollout: int) -> str:
         """Take up the average saved at ``path`` by an earlier segment of the same run.

@@ -379,7 +379,7 @@ def study(
     rows = done[done["config"].isin(names)] if len(done) else done
     if report:
         # the page holds the finished jobs asked for, whole: no other seeds, no partial rows
-        ok = {(j.name, j.seed) for j in all_jobs if _is_done(done, j)}
+        ok = {(j.name, j.seed) for j in all_jobs if j not in todo}
         if todo:
             print("hgg study: not finished, left off the page: "
                   + ", ".join(f"{j.name} seed {j.seed}" for j in todo), file=sys.stderr)

@@ -17,18 +17,16 @@ ROOT = Path(__file__).resolve().parent.parent
 ENV = "hgg/HypersonicGlide-v0"
 
 
-def _net(value: float) -> torch.nn.Linear:
-    net = torch.nn.Linear(2, 1)
-    with torch.no_grad():
-        net.weight.fill_(value)
-        net.bias.fill_(-value)
-    return net
-
-
 def _set(net: torch.nn.Linear, value: float) -> None:
     with torch.no_grad():
         net.weight.fill_(value)
         net.bias.fill_(-value)
+
+
+def _net(value: float) -> torch.nn.Linear:
+    net = torch.nn.Linear(2, 1)
+    _set(net, value)
+    return net
 
 
 def test_average_starts_late_then_follows_the_ema_by_hand() -> None:
