@@ -76,8 +76,11 @@ STATE_NAMES = ("R", "theta", "phi", "V", "gamma", "psi", "alpha", "sigma", "dsig
     P_DIV_TLAT,
     P_DIV_TIME,
     P_VINIT,
-) = range(13)
-NP = 13
+    P_MIRROR,
+) = range(14)
+NP = 14
+"""``P_MIRROR`` is 1.0 for an episode flown in the mirror frame
+(:attr:`hgg.params.Simulation.mirror_frame`), 0.0 otherwise (the default of a zeroed row)."""
 
 # scenario constant columns
 (
@@ -327,14 +330,6 @@ def _target(p, t_s):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _geometry(x, p, c, tlon, tlat):  # type: ignore[no-untyped-def]
-    return guidance(
-        x[S_R], x[S_THETA], x[S_PHI], x[S_V], x[S_GAMMA], x[S_PSI], tlon, tlat,
-        c[C_RE], c[C_HTARG], p[P_VINIT], c[C_VTARG], c[C_VTAU],
-    )
-
-
-@jit
 def _tracking_error(x, c, d, psi_err):  # type: ignore[no-untyped-def]
     """Velocity error against a tabulated reference (paper Sec. V.C, tracking controller).
 
@@ -364,15 +359,23 @@ def _to_track(ve, vn, psi_ref):  # type: ignore[no-untyped-def]
 def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
     """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward."""
     tlon, tlat = _target(p, t_s)
-    d, psi_err, _gerr, h_err, ve, vn, vu = _geometry(x, p, c, tlon, tlat)
-    if c[C_PROFILE_N] > 0:
+    ph, ps, sg = x[S_PHI], x[S_PSI], x[S_SIGMA]
+    if p[P_MIRROR] > 0.5:
+        # Mirror frame: observe the state's mirror image about the equatorial plane
+        # (latitude, heading from east and bank change sign, target latitude too).
+        ph, ps, sg, tlat = -ph, -ps, -sg, -tlat
+    d, psi_err, _gerr, h_err, ve, vn, vu = guidance(
+        x[S_R], x[S_THETA], ph, x[S_V], x[S_GAMMA], ps, tlon, tlat,
+        c[C_RE], c[C_HTARG], p[P_VINIT], c[C_VTARG], c[C_VTAU],
+    )
+    if c[C_PROFILE_N] > 0:  # never with the mirror frame (hgg.params.Scenario refuses it)
         psi_err, ve, vn, vu = _tracking_error(x, c, d, psi_err)
     if c[C_VFRAME] > 0.5:
         # Along and across the reference track instead of east and north: a rotation by the
         # reference heading psi_ref = psi - psi_err, so |v_err| and the reward are unchanged,
         # and the same error reads the same whichever way the flight points.
-        ve, vn = _to_track(ve, vn, x[S_PSI] - psi_err)
-    raw = (ve, vn, vu, d, x[S_V], psi_err, h_err, x[S_ALPHA], x[S_SIGMA])
+        ve, vn = _to_track(ve, vn, ps - psi_err)
+    raw = (ve, vn, vu, d, x[S_V], psi_err, h_err, x[S_ALPHA], sg)
     for j in range(NOBS):
         out[j] = raw[j] * (1.0 + onoise[j])
     if out.shape[0] >= NOBS + NROT:
@@ -380,9 +383,9 @@ def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
         # (0, cos lat, sin lat) east/north/up, turned like the velocity error in the track
         # frame. With it the policy can tell how the Coriolis and transport terms of Eq. 1
         # act on its flight (they depend on latitude and heading).
-        we, wn, wu = 0.0, math.cos(x[S_PHI]), math.sin(x[S_PHI])
+        we, wn, wu = 0.0, math.cos(ph), math.sin(ph)
         if c[C_VFRAME] > 0.5:
-            we, wn = _to_track(we, wn, x[S_PSI] - psi_err)
+            we, wn = _to_track(we, wn, ps - psi_err)
         rot = (we, wn, wu)
         for j in range(NROT):
             out[NOBS + j] = rot[j] * (1.0 + onoise[NOBS + j])
@@ -453,6 +456,8 @@ def _load_block(i0, m, X, T, P, C, actions, ANOISE, K, ACC, F):  # type: ignore[
         u0 = min(1.0, max(-1.0, actions[i, 0]))
         u1 = min(1.0, max(-1.0, actions[i, 1]))
         cmd_bank = u0 * c[C_BANK_RATE]
+        if p[P_MIRROR] > 0.5:
+            cmd_bank = -cmd_bank  # the policy commands the bank of the mirror image
         cmd_aoa = 0.0 if x[S_V] >= c[C_VHOLD] else u1 * c[C_AOA_RATE]  # ignored in the hold
         # Eq. 4: failure gain drawn per episode, Gaussian rate noise per guidance step.
         kk = min(K[i], ANOISE.shape[1] - 1)

@@ -39,9 +39,10 @@ __all__ = [
 VELOCITY_ERROR_FRAMES = ("enu", "track")
 """Values of :attr:`Simulation.velocity_error_frame`."""
 
-OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs")
-"""Scenario fields that change what the observation means rather than the flight: a policy
-must fly every scenario with the values it was trained with."""
+OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs", "mirror_frame")
+"""Scenario fields that change what the observation (and, for ``mirror_frame``, the bank
+command) means rather than the flight: a policy must fly every scenario with the values it was
+trained with."""
 
 
 class ParameterError(ValueError):
@@ -304,6 +305,17 @@ class Simulation:
             turned by the reference heading in the track frame. It tells the policy how the
             Coriolis and transport terms of Eq. 1 act on its flight, which neither frame of
             the velocity error says. Not in the paper; default False (9 elements).
+        mirror_frame: observe, and command the bank, in the mirror image about the equatorial
+            plane for every episode whose track to the target has its midpoint south of the
+            equator (sin(lat0) + sin(lat_target) < 0, decided once at the start, before any
+            divert). The observation is then that of the mirrored state (latitudes, headings
+            and bank negated) and the bank-rate command is negated; info["state"] stays
+            physical. The equations of motion are symmetric under that mirror (the Earth's
+            rotation axis is normal to the equatorial plane), so a policy trained this way is
+            equivariant by construction: an episode and its mirror image fly mirror-image
+            trajectories, and the policy only ever sees tracks centred north of the equator.
+            Not in the paper; default False. Controllers that command the physical bank (the
+            LQR, the predictor-corrector) refuse it.
     """
 
     dt_s: float = 1.0
@@ -319,11 +331,14 @@ class Simulation:
     enforce_constraints: bool = True
     velocity_error_frame: str = "enu"
     rotation_inputs: bool = False
+    mirror_frame: bool = False
 
     def __post_init__(self) -> None:
         _finite(self)
         _check(isinstance(self.rotation_inputs, bool),
                f"Simulation.rotation_inputs must be true or false, got {self.rotation_inputs!r}")
+        _check(isinstance(self.mirror_frame, bool),
+               f"Simulation.mirror_frame must be true or false, got {self.mirror_frame!r}")
         _check(self.dt_s > 0, "Simulation.dt_s must be positive")
         _check(self.velocity_error_frame in VELOCITY_ERROR_FRAMES,
                f"Simulation.velocity_error_frame must be one of {', '.join(VELOCITY_ERROR_FRAMES)}, "
@@ -436,6 +451,12 @@ class Scenario:
             f"Mission.max_time_s = {self.mission.max_time_s} must be a whole number of guidance "
             f"periods ({self.simulation.guidance_period_s} s): episodes are truncated at the "
             "end of a guidance step",
+        )
+        # A tabulated reference is one particular trajectory, not mirror-symmetric.
+        _check(
+            not (self.simulation.mirror_frame and self.mission.vref_profile),
+            "Simulation.mirror_frame cannot be combined with Mission.vref_profile: the tabulated "
+            "reference is one trajectory, which has no mirror image in the table",
         )
 
     def replace(self, **overrides: Any) -> Scenario:

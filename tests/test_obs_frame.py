@@ -122,7 +122,7 @@ def test_scenario_for_gives_a_policy_its_own_frame():
     assert s.simulation.velocity_error_frame == "track" and s.actuator.lag_s == 2.0
     assert scenario_for(_Stub(), "Short") == get_scenario("Short")  # LQR, NPC: as it is
     assert observation_settings(Scenario()) == {"velocity_error_frame": "enu",
-                                                "rotation_inputs": False}
+                                                "rotation_inputs": False, "mirror_frame": False}
 
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
@@ -158,7 +158,7 @@ def test_an_exported_policy_keeps_its_frame(tmp_path):
     from hgg.policy_io import PolicyLoadError, controller_for_model, export_policy, load_policy
 
     model = _tiny_model("track")
-    full = TRACK | {"rotation_inputs": False}
+    full = TRACK | {"rotation_inputs": False, "mirror_frame": False}
     assert controller_for_model(model).observation == full
     out = export_policy(model, None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())

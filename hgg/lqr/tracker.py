@@ -68,6 +68,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from hgg import kernel as kn
+from hgg.errors import ModelRefusedError
 from hgg.lqr.reference import (
     MISSIONS,
     Reference,
@@ -389,6 +390,11 @@ class LQRController:
         """Rate commands (N, 2) in [-1, 1] (Eq. 26: u_ref + du, normalised by the limits)."""
         sim = env.sim
         n = sim.n
+        if env.scenario.simulation.mirror_frame:
+            raise ModelRefusedError(
+                f"scenario {env.scenario.name!r} sets mirror_frame, which negates the bank "
+                "command of episodes flown in the mirror image; the LQR commands the physical "
+                "bank: drop the mirror_frame override")
         if self._M is None or self._M.shape[0] != n:
             self.reset(n)
         new = np.flatnonzero(np.asarray(episode_start, dtype=bool) | ~self._started | (sim.T == 0))

@@ -52,13 +52,18 @@ def check_scenario(s: Scenario) -> None:
         NPCRefusedError: a tabulated reference profile (tracking mode) replaces the
             observation's guidance field, the guidance period is not a multiple of the
             integration step the filters assume, or the target energy is not below the
-            energy of the initial state (nothing to dissipate: no glide to plan).
+            energy of the initial state (nothing to dissipate: no glide to plan), or the
+            mirror frame is on (it negates the bank command of half the episodes).
     """
     if s.mission.vref_profile:
         raise NPCRefusedError(
             f"scenario {s.name!r} uses a tabulated reference profile "
             f"({s.mission.vref_profile}); the NPC plans its own trajectory and needs the "
             "plain guidance observation (Eqs. 15-18): drop the vref_profile override")
+    if s.simulation.mirror_frame:
+        raise NPCRefusedError(
+            f"scenario {s.name!r} sets mirror_frame: the NPC commands the physical bank and "
+            "reads the physical observation; drop the mirror_frame override")
     e = s.earth
     mu = e.mu_m3_s2
     r0 = e.radius_m + s.mission.alt_init_m[1]
