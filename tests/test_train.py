@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from _configs import small_main_config
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import Logger
 
@@ -20,19 +21,12 @@ ENV = "hgg/HypersonicGlide-v0"
 
 def _small_config(tmp_path: Path, kl_target: float = 0.001, **changes) -> Path:
     """The main config shrunk to 8 envs x 64 steps (512 steps per rollout)."""
-    data = yaml.safe_load((ROOT / "zoo_configs" / "ppo_lstm_optim.yml").read_text())
-    block = data[ENV]
-    block.update(n_envs=8, n_steps=64, batch_size=256, n_epochs=2, n_timesteps=2048)
-    block["callback"] = [
+    return small_main_config(tmp_path / "small.yml", [
         "callbacks.episode_stats.EpisodeStatsCallback",
         {"callbacks.kl_servo.KLServoCallback": {"kl_target": kl_target}},
         {"callbacks.evaluation.DeterministicEvalCallback":
             {"eval_freq": 1024, "n_episodes": 4, "seed": 1_000_000, "verbose": 0}},
-    ]
-    block.update(changes)
-    p = tmp_path / "small.yml"
-    p.write_text(yaml.safe_dump(data, sort_keys=False))
-    return p
+    ], **changes)
 
 
 @pytest.fixture(scope="module")

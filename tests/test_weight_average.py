@@ -7,14 +7,11 @@ from pathlib import Path
 
 import pytest
 import torch
-import yaml
+from _configs import small_main_config
 from stable_baselines3.common.callbacks import BaseCallback
 
 from callbacks.evaluation import DeterministicEvalCallback
 from callbacks.weight_average import PolicyAverage
-
-ROOT = Path(__file__).resolve().parent.parent
-ENV = "hgg/HypersonicGlide-v0"
 
 
 def _set(net: torch.nn.Linear, value: float) -> None:
@@ -113,18 +110,13 @@ class _Iterates(BaseCallback):
 
 
 def _config(tmp_path: Path, average: dict | None) -> Path:
-    data = yaml.safe_load((ROOT / "zoo_configs" / "ppo_lstm_optim.yml").read_text())
-    block = data[ENV]
-    block.update(n_envs=8, n_steps=64, batch_size=256, n_epochs=2, n_timesteps=2048,
-                 learning_rate=1.0e-3)
     ev = {"eval_freq": 1024, "n_episodes": 3, "seed": 1_000_000, "keep_checks": True,
           "verbose": 0}
     if average is not None:
         ev["average"] = average
-    block["callback"] = [{"callbacks.evaluation.DeterministicEvalCallback": ev}]
-    p = tmp_path / "avg.yml"
-    p.write_text(yaml.safe_dump(data, sort_keys=False))
-    return p
+    return small_main_config(tmp_path / "avg.yml",
+                             [{"callbacks.evaluation.DeterministicEvalCallback": ev}],
+                             learning_rate=1.0e-3)
 
 
 def test_a_run_checks_the_average_and_trains_on_the_iterate(tmp_path: Path) -> None:

@@ -69,6 +69,14 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     the same. A trained policy carries its frame (``policy.json``), and evaluation sets it in
     every scenario the policy flies.
 
+    With the override ``mirror_frame=True`` an episode whose track to the target is centred
+    south of the equator (sin(lat0) + sin(lat_target) < 0, decided at the start) is observed
+    as its mirror image about the equatorial plane (the state's latitude, heading and bank
+    negated, and the target's latitude), and its bank command ``u_bank`` is negated before
+    use. The flight is physical in ``info``. The dynamics are symmetric under that mirror, so a
+    policy trained so flies an episode and its mirror image as mirror images of each other
+    (``tests/test_mirror_frame.py``); a policy carries the setting like the frame.
+
     **Dynamics**: Eq. 1 with g = mu / R^2, exponential atmosphere, drag polar (Eqs. 6-7), RK4
     with a 1 s step, reduced 20x within 10 km (ground range) of the target; one env step is one
     5 s guidance period. Termination is checked after every integration step.
