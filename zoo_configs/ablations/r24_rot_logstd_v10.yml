@@ -1,0 +1,57 @@
+# Round-24 recipe 'r24_rot_logstd_v10': round 21's r21_logstd_v10 (initial log-std -1, speed
+# term weight 10) with the Earth's rotation as three more inputs (rotation_inputs: true, as in
+# rounds 7-9, 12 and 14). The rotation recipes held their validation conditions well at their
+# checks (r8_rot_5m: 100 % on its worst seed) but lost by the bar: 1-2 of 3 seeds reached it
+# within 4-5M steps. The smaller initial noise reached the bar fastest of any recipe (rounds
+# 20-21: 1.26-2.26M steps). Chosen from checks and validation conditions only; fixed before its
+# first run.
+#   hgg study --config zoo_configs/ablations/r24_rot_logstd_v10.yml --seeds 0 --episodes 2000 \
+#       --out /tmp/r24_rot_logstd_v10_s0 --runs-dir runs/round24 --jobs 1
+# Exponent numbers need a dot and a signed exponent (1.0e-3).
+hgg/HypersonicGlide-v0:
+  n_envs: 64
+  n_timesteps: 4000000
+  policy: hgg.policies.FusedLstmPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 4096
+  n_epochs: 10
+  learning_rate: lin_1.5e-3
+  clip_range: 0.2
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_kwargs: {features_dim: 90}
+    share_features_extractor: false
+    lstm_hidden_size: 42
+    critic_hidden_size: 21
+    net_arch:
+      pi: [20]
+      vf: [5]
+    activation_fn: tanh
+    log_std_init: -1.0
+  env_kwargs:
+    scenario: Optim
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 50.0,
+                rotation_inputs: true}
+  callback:
+  - callbacks.episode_stats.EpisodeStatsCallback
+  - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
+  - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
+  - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
+  - callbacks.evaluation.DeterministicEvalCallback:
+      eval_freq: 250000
+      n_episodes: 500
+      seed: 1000000
+      validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+      val_episodes: 500
+      keep_checks: true
+      speed_bar_mps: 44.0
+  - callbacks.monitor.ScenarioMonitorCallback:
+      scenarios: [Short, PV=10, Divert=1.0-480]
+      eval_freq: 250000
+      n_episodes: 200
