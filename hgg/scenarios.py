@@ -37,6 +37,9 @@ Val-Divert0.7-600   Optim, target shifted by U(-0.7, 0.7) deg at t = 600 s (test
                     at 480 s and 720 s)
 Val-Range6750       Optim with an initial range of 6750 km: added after the first study,
                     in which 7000 km stayed near 100 % while Short (6500 km) fell to 78-99 %
+Val-Range6750-PV7   Val-Range6750 with Val-PV7's 7 % lift/drag/density variation: added in
+                    round 26, when the four above no longer told the leading recipes apart
+                    (docs/training.md); studies before it have no rows of it
 =================== ======================================================================
 
 Beyond the paper's protocol, one training scenario (no test, no validation condition):
@@ -151,6 +154,10 @@ def _build() -> dict[str, Scenario]:
     out["Train-Range6000-9500"] = apply_overrides(optim, {
         "name": "Train-Range6000-9500", "range_m": 7750.0e3,
         "range_spread_m": (-1750.0e3, 1750.0e3)})
+    # Added in round 26, last again so that no earlier seed block moves: two of Optim's axes
+    # moved at once, the range to 6750 km and the lift/drag/density spread to 7 %.
+    out["Val-Range6750-PV7"] = apply_overrides(
+        out["Val-PV7"], {"name": "Val-Range6750-PV7", "range_m": 6750.0e3})
     return out
 
 
@@ -175,7 +182,7 @@ LQR_SCENARIOS: tuple[str, ...] = ("Ideal-E", "ICV-E", "Optim-E", "PV=5-E", "SN=1
 """The rows of the paper's Table 10 (plus SN=1-E, which the paper left out)."""
 
 VALIDATION_SCENARIOS: tuple[str, ...] = (
-    "Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750",
+    "Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750", "Val-Range6750-PV7",
 )
 """hgg's own validation conditions (none is a Table 6 row), for checkpoint and recipe choice."""
 

@@ -46,9 +46,17 @@ def test_validation_conditions_are_not_table6_rows_and_keep_the_seed_blocks() ->
     # appended after every named scenario of the paper, so the evaluation seed blocks of the
     # others stay; the wide-range training scenario came later still
     assert names.index("SN=1-E") == 15
-    assert names[16:16 + len(VALIDATION_SCENARIOS)] == list(VALIDATION_SCENARIOS)
-    assert names[16 + len(VALIDATION_SCENARIOS):] == ["Train-Range6000-9500"]
+    assert names[16:20] == list(VALIDATION_SCENARIOS[:4])
+    # the wide-range training scenario came next, and round 26's condition after it
+    assert names[20:] == ["Train-Range6000-9500", "Val-Range6750-PV7"]
+    assert VALIDATION_SCENARIOS[4:] == ("Val-Range6750-PV7",)
     assert get_scenario("Val-Range6750").mission.range_m == 6750.0e3
+    both = get_scenario("Val-Range6750-PV7")
+    assert both.mission.range_m == 6750.0e3
+    assert (both.randomisation.lift_var, both.randomisation.drag_var,
+            both.randomisation.density_var) == pytest.approx((0.07, 0.07, 0.07))
+    assert both.replace(name="Val-PV7", range_m=get_scenario("Val-PV7").mission.range_m) \
+        == get_scenario("Val-PV7")
     assert get_scenario("Val-Range7000").mission.range_m == 7000.0e3
     assert get_scenario("Val-PV7").randomisation.lift_var == pytest.approx(0.07)
     d = get_scenario("Val-Divert0.7-600").randomisation
