@@ -90,8 +90,9 @@ class BatchSim:
         p[kn.P_DIV_TIME], p[kn.P_VINIT] = ep.divert_time_s, ep.v_init
         # Mirror frame: tracks whose midpoint lies south of the equator are flown as their
         # mirror image; the midpoint of the great circle has z ~ sin(lat0) + sin(lat_target).
-        south = math.sin(ep.state0[kn.S_PHI]) + math.sin(ep.target_lat) < 0.0
-        p[kn.P_MIRROR] = 1.0 if self.scenario.simulation.mirror_frame and south else 0.0
+        mirrored = (self.scenario.simulation.mirror_frame
+                    and math.sin(ep.state0[kn.S_PHI]) + math.sin(ep.target_lat) < 0.0)
+        p[kn.P_MIRROR] = 1.0 if mirrored else 0.0
         self.ANOISE[i] = 0.0 if ep.act_noise is None else ep.act_noise
         self.ONOISE[i] = 0.0 if ep.obs_noise is None else ep.obs_noise
         self.ACC[i] = 0.0
