@@ -11,6 +11,11 @@ blocks at exit joining that thread: the command has said "interrupted" and never
 waiting loop calls the returned ``check`` between waits, where no lock is held, and
 ``check`` hands the signal back to the handler that was there before, with the effect it
 would have had (an exception for a Python handler, the default action for ``SIG_DFL``).
+
+:func:`stop_then_save` is for a job that must save what it has done when it is stopped
+(a training run): the first signal stops the job, and every later one waits until the save
+is over. A study's Ctrl-C reaches its workers twice, once from the terminal and once as the
+SIGTERM the study sends them, and the second must not cut the first one's save short.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import signal
 import threading
 from collections.abc import Callable, Iterator
 
-__all__ = ["signals_deferred"]
+__all__ = ["StopSignals", "signals_deferred", "stop_then_save"]
 
 
 @contextlib.contextmanager
@@ -66,3 +71,66 @@ def signals_deferred(
     finally:
         restore()
         deliver()  # one that came after the last check, or while the block raised
+
+
+class StopSignals:
+    """What :func:`stop_then_save` yields: call :meth:`saving` when the job's work ends."""
+
+    def __init__(self) -> None:
+        self.noted: list[int] = []
+        self.stopped = False  # the job was stopped (by one of the signals or otherwise)
+        self._armed = True
+
+    def saving(self, stopped: bool = False) -> None:
+        """From now on every signal is only noted: the job is saving its work.
+
+        Args:
+            stopped: the job ended because it was stopped (a KeyboardInterrupt from anywhere);
+                signals noted from then on are dropped, not delivered at the end.
+        """
+        self._armed = False
+        self.stopped = self.stopped or stopped
+
+    def _handle(self, signum: int, _frame: object) -> None:
+        self.noted.append(signum)
+        if self._armed:
+            self._armed = False
+            self.stopped = True
+            raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def stop_then_save(
+    signums: tuple[int, ...] = (signal.SIGINT, signal.SIGTERM),
+) -> Iterator[StopSignals]:
+    """The first of ``signums`` raises KeyboardInterrupt; later ones wait for the block's end.
+
+    SIGINT is taken over only where Python's own KeyboardInterrupt handler has it, or where
+    it is ignored (a job started in the background, so that ``kill -INT`` still stops it);
+    a handler of the caller's own is left alone. Outside the main thread nothing changes.
+
+    At the end of the block the previous handlers come back. A signal noted after the job
+    ended by itself (while it saved) is then delivered to them, so the caller stops too; the
+    ones that came after the job was stopped are dropped, as that stop is already under way.
+
+    Yields:
+        :class:`StopSignals`; call its ``saving(stopped)`` once the job's work is over, so
+        that a signal from then on no longer raises.
+    """
+    state = StopSignals()
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+    previous: dict[int, object] = {}
+    try:
+        for num in signums:
+            old = signal.getsignal(num)
+            if num == signal.SIGINT and old not in (signal.default_int_handler, signal.SIG_IGN):
+                continue
+            previous[num] = signal.signal(num, state._handle)
+        yield state
+    finally:
+        for num, handler in previous.items():
+            signal.signal(num, handler)  # type: ignore[arg-type]
+        if state.noted and not state.stopped:
+            signal.raise_signal(state.noted[0])

@@ -33,11 +33,12 @@ import os
 import platform
 import re
 import shlex
-import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from hgg.interrupts import stop_then_save
 
 __all__ = [
     "add_arguments",
@@ -152,10 +153,6 @@ def _instantiate_callbacks(cfg: Any, run_dir: Path | None) -> list[Any]:
                 kw["csv_path"] = str(run_dir / "progress.csv")
         out.append(cls(**kw))
     return out
-
-
-def _raise_interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
 
 
 def _write_json(path: Path, obj: Any) -> None:
@@ -448,45 +445,44 @@ def train(
     remaining = max(0, total - int(model.num_timesteps))
     t0 = time.perf_counter()
     interrupted = False
-    # SIGTERM (e.g. `kill`, or a background job where Ctrl-C is ignored) is handled as Ctrl-C.
-    old_term = signal.signal(signal.SIGTERM, _raise_interrupt)
-    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-        signal.signal(signal.SIGINT, _raise_interrupt)
-    try:
-        model.learn(
-            remaining,
-            callback=CallbackList(cbs),
-            tb_log_name="RecurrentPPO",
-            reset_num_timesteps=resume is None,
-            progress_bar=False,
+    # Ctrl-C or SIGTERM (e.g. `kill`, or a study stopping its workers) stops the learning; a
+    # second one, while the run saves its checkpoint and meta.json, waits until they are saved.
+    with stop_then_save() as stops:
+        try:
+            model.learn(
+                remaining,
+                callback=CallbackList(cbs),
+                tb_log_name="RecurrentPPO",
+                reset_num_timesteps=resume is None,
+                progress_bar=False,
+            )
+        except KeyboardInterrupt:
+            interrupted = True
+        stops.saving(stopped=interrupted)
+        if interrupted:
+            print("\ninterrupted: saving a checkpoint", file=sys.stderr)
+        wall = time.perf_counter() - t0
+        last = ckpt_cb.save_now()
+        vn = model.get_vec_normalize_env()
+        if not interrupted:
+            model.save(run_dir / "final_model.zip")
+            if vn is not None:
+                vn.save(str(run_dir / "final_model_vecnormalize.pkl"))
+            export_policy(model, vn, run_dir / "final")
+        try:
+            _log_hparams(model, recipe_hparams(cfg, seed, total, config_path), run_dir, wall)
+        except Exception as exc:  # a TensorBoard problem must not cost the run its meta.json
+            print(f"hgg train: HParams not written: {exc}", file=sys.stderr)
+        seg = meta["segments"][-1]
+        seg.update(
+            ended=_dt.datetime.now().isoformat(timespec="seconds"),
+            end_timesteps=int(model.num_timesteps),
+            wall_s=round(wall, 1),
+            interrupted=interrupted,
+            last_checkpoint=str(last),
         )
-    except KeyboardInterrupt:
-        interrupted = True
-        print("\ninterrupted: saving a checkpoint", file=sys.stderr)
-    finally:
-        signal.signal(signal.SIGTERM, old_term)
-    wall = time.perf_counter() - t0
-    last = ckpt_cb.save_now()
-    vn = model.get_vec_normalize_env()
-    if not interrupted:
-        model.save(run_dir / "final_model.zip")
-        if vn is not None:
-            vn.save(str(run_dir / "final_model_vecnormalize.pkl"))
-        export_policy(model, vn, run_dir / "final")
-    try:
-        _log_hparams(model, recipe_hparams(cfg, seed, total, config_path), run_dir, wall)
-    except Exception as exc:  # a TensorBoard problem must not cost the run its meta.json
-        print(f"hgg train: HParams not written: {exc}", file=sys.stderr)
-    seg = meta["segments"][-1]
-    seg.update(
-        ended=_dt.datetime.now().isoformat(timespec="seconds"),
-        end_timesteps=int(model.num_timesteps),
-        wall_s=round(wall, 1),
-        interrupted=interrupted,
-        last_checkpoint=str(last),
-    )
-    _write_json(run_dir / "meta.json", meta)
-    env.close()
+        _write_json(run_dir / "meta.json", meta)
+        env.close()
     return {
         "run_dir": str(run_dir),
         "timesteps": int(model.num_timesteps),

@@ -113,3 +113,70 @@ def test_outside_the_main_thread_nothing_changes():
     t.start()
     t.join()
     assert seen == [here]
+
+
+# -- stop_then_save: the first signal stops the job, later ones wait for its save -----------------
+def test_first_signal_stops_the_job_and_a_second_one_waits_for_the_save(sigterm_raises_boom):
+    from hgg.interrupts import stop_then_save
+
+    saved = []
+    with stop_then_save() as stops:
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)  # Ctrl-C from the terminal
+        stops.saving(stopped=True)
+        signal.raise_signal(signal.SIGTERM)  # the study's own stop, a moment later
+        saved.append("checkpoint")  # not cut short
+    # the job was already stopping: the later signal is dropped, the handlers are back
+    assert saved == ["checkpoint"] and stops.noted == [signal.SIGINT, signal.SIGTERM]
+    assert signal.getsignal(signal.SIGTERM) is _boom
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_signal_while_a_finished_job_saves_is_delivered_after_the_save(sigterm_raises_boom):
+    from hgg.interrupts import stop_then_save
+
+    saved = []
+    with pytest.raises(Boom):
+        with stop_then_save() as stops:
+            stops.saving()  # the job ended by itself
+            signal.raise_signal(signal.SIGTERM)
+            saved.append("final model")
+    assert saved == ["final model"]  # saved first, then the caller's handler acted
+
+
+def test_two_signals_before_saving_raise_once(sigterm_raises_boom):
+    from hgg.interrupts import stop_then_save
+
+    with stop_then_save() as stops:
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGTERM)
+        signal.raise_signal(signal.SIGINT)  # still unwinding from the first: only noted
+        assert stops.stopped and stops.noted == [signal.SIGTERM, signal.SIGINT]
+
+
+def test_a_callers_own_sigint_handler_is_left_alone():
+    from hgg.interrupts import stop_then_save
+
+    old = signal.signal(signal.SIGINT, _boom)
+    try:
+        with stop_then_save():
+            assert signal.getsignal(signal.SIGINT) is _boom
+            with pytest.raises(Boom):
+                signal.raise_signal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def test_stop_then_save_outside_the_main_thread_changes_nothing():
+    from hgg.interrupts import stop_then_save
+
+    seen = []
+
+    def body():
+        with stop_then_save() as stops:
+            seen.append((signal.getsignal(signal.SIGINT), stops.stopped))
+
+    t = threading.Thread(target=body)
+    t.start()
+    t.join()
+    assert seen == [(signal.default_int_handler, False)]
