@@ -7,7 +7,8 @@ PYTHON  := $(BIN)/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
 CONFIG  ?= zoo_configs/ppo_lstm_optim.yml
-SEED    ?= 0
+# seed 6: the shipped policy's (make train reproduces models/ppo_lstm_optim/ byte for byte)
+SEED    ?= 6
 EPISODES ?= 5000
 WORKERS ?= 2
 # TensorBoard run for Figs. 4-5 (make figures LOGDIR=runs/<run>); default: newest under runs/
@@ -46,7 +47,8 @@ demo: $(STAMP)  ## fly the shipped policy on a few Optim episodes
 train: $(STAMP)  ## train RecurrentPPO on Optim (runs/)
 	$(BIN)/hgg train --config $(CONFIG) --seed $(SEED)
 
-STUDY_SEEDS ?= 0,1,2,3,4
+# seeds 5-9: those of the committed study (docs/study/), fresh in round 26
+STUDY_SEEDS ?= 5,6,7,8,9
 STUDY_EPISODES ?= 2000
 study: $(STAMP)  ## the main recipe on 5 seeds, each policy chosen by validation, every Table 7 row
 	$(BIN)/hgg study --config $(CONFIG) --seeds $(STUDY_SEEDS) --episodes $(STUDY_EPISODES) \

@@ -38,17 +38,21 @@ def test_shipped_configs_load(name: str) -> None:
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
     main = load_config(MAIN)
-    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r7_speed.yml")
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r26_v3_avg.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):
         assert getattr(main, key) == getattr(abl, key), key
     ev = next(k for n, _c, k in main.callbacks if n.endswith("DeterministicEvalCallback"))
-    assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750"]
+    assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750",
+                                "Val-Range6750-PV7"]
     abl_ev = next(k for n, _c, k in abl.callbacks if n.endswith("DeterministicEvalCallback"))
     assert abl_ev["validation"] == ev["validation"]
-    # the same rule: round 7's speed tier at the paper's 44 m/s
+    # the same rule: round 7's speed tier at the paper's 44 m/s, over the same weights average
     assert ev["speed_bar_mps"] == abl_ev["speed_bar_mps"] == 44.0
+    assert ev["average"] == abl_ev["average"] == {"decay": 0.95, "after_steps": 1_000_000}
+    for key in ("eval_freq", "n_episodes", "seed", "val_episodes"):
+        assert ev[key] == abl_ev[key], key
     # the same training callbacks, with the same settings (the freeze above all)
     for name in ("TruncatedBPTTCallback", "KLServoCallback", "FreezeNormalizationCallback"):
         got = [k for n, _c, k in main.callbacks if n.endswith(name)]

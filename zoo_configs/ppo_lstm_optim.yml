@@ -2,15 +2,18 @@
 # Table 5 network with an LSTM, truncated backpropagation through time (sequences of at most 16
 # guidance steps, each resumed from the recurrent state stored in the rollout;
 # callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
-# frozen after 500k env steps, graded terminal terms on a hit, 4M env steps.
-#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 0
+# frozen after 500k env steps, graded terminal terms on a hit, 4M env steps; the checks fly an
+# exponential moving average of the policy's weights.
+#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 6
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r7_speed.yml: round 5's r5_freeze_grade_4m,
-# chosen by the Optim checks and hgg's validation conditions alone (every seed at the Optim bar,
-# worst validation 99.95 % against round 3's 99.65 %), under round 7's rule, which ranked it first
-# again (docs/training.md). That file also logs three Table 6 rows while training (selecting
-# nothing) and keeps every check's policy.
+# Its settings are those of zoo_configs/ablations/r26_v3_avg.yml (round 26 of docs/training.md):
+# round 17's r17_avg with the fifth validation condition, Val-Range6750-PV7, in its checks.
+# Round 26 ran the two leading recipes of the rule on fresh seeds 5-7 and ranked it first (worst
+# validation 99.90 % against r7_speed's 99.65 %), by the Optim checks and hgg's validation
+# conditions alone. That file also logs three Table 6 rows while training (selecting nothing)
+# and keeps every check's policy; neither changes the training (tests/test_train.py).
+# The training itself is round 5's (r7_speed's, the main recipe before round 26).
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then (round 7's speed tier) a mean terminal speed error within the
 # paper's 44 m/s, then the worst success over the check and the validation conditions.
@@ -63,13 +66,20 @@ hgg/HypersonicGlide-v0:
     # what the policy learnt over (docs/training.md, rounds 2, 3 and 5).
     - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
     # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
-    # condition (seeds 5,000,000+; Val-Range6750 added in round 2); never a Table 6 test row.
+    # condition (seeds 5,000,000+; Val-Range6750 added in round 2, Val-Range6750-PV7 in round
+    # 26); never a Table 6 test row.
     - callbacks.evaluation.DeterministicEvalCallback:
         eval_freq: 250000
         n_episodes: 500
         seed: 1000000
-        validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+        validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750,
+                     Val-Range6750-PV7]
         val_episodes: 500
         # among checks at the Optim bar, those within the paper's 44 m/s mean |V - V_targ|
         # rank first (round 7; round 5's rule kept a 93 m/s check on one seed of five)
         speed_bar_mps: 44.0
+        # what the checks fly, rank and export as best/: an exponential moving average of the
+        # policy's weights (callbacks.weight_average.PolicyAverage), one update per rollout
+        # from 1M steps on, 0.95 kept per update (a half-life of about 221k steps). Training is
+        # untouched; the average smooths the check-to-check noise of the iterates (round 17).
+        average: {decay: 0.95, after_steps: 1000000}

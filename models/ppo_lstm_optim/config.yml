@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ablations/r5_freeze_grade_4m.yml)
+# hgg train run config (block used, from zoo_configs/ablations/r26_v3_avg.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 4000000
@@ -54,8 +54,13 @@ hgg/HypersonicGlide-v0:
       - Val-PV7
       - Val-Divert0.7-600
       - Val-Range6750
+      - Val-Range6750-PV7
       val_episodes: 500
       keep_checks: true
+      speed_bar_mps: 44.0
+      average:
+        decay: 0.95
+        after_steps: 1000000
   - callbacks.monitor.ScenarioMonitorCallback:
       scenarios:
       - Short
@@ -65,14 +70,16 @@ hgg/HypersonicGlide-v0:
       n_episodes: 200
 
 # --- source file ---
-# # Round-5 recipe 'r5_freeze_grade_4m': r3_freeze_grade (statistics frozen after 500k steps, graded
-# # terminal terms 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit) trained for 4M env
-# # steps instead of 3M; the learning rate then falls linearly to 0 over 4M. Round 3's r3_freeze_grade
-# # learnt both the accuracy and the speed on two seeds of three, and its third seed was still
-# # improving at 3M steps. Round 5 of the recipe study (docs/training.md): same validation
-# # conditions and rule as round 2.
-# #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r5_freeze_grade_4m.yml \
-# #       --seeds 0,1,2 --episodes 2000 --out docs/study/round5 --runs-dir runs/round5
+# # Round-26 recipe 'r26_v3_avg': round 17's r17_avg (checks fly the average of the weights), trained unchanged, with the fifth
+# # validation condition Val-Range6750-PV7 (6750 km and a 7 % lift/drag/density spread at once)
+# # in its checks, so that checkpoint choice and the recipe rule read it too. Round 26 reruns the
+# # two leading recipes of the rule (r7_speed first; r17_avg second, tied on every key but the
+# # mean validation) on fresh seeds 5, 6 and 7, which no earlier round ran and whose test rows
+# # nobody has read: the four earlier conditions had stopped telling them apart
+# # (docs/training.md, "What the validation conditions can and cannot see"). Fixed, with the
+# # condition, before its first run.
+# #   hgg study --config zoo_configs/ablations/r26_v3_avg.yml --seeds 5 --episodes 2000 \
+# #       --out /tmp/r26_v3_avg_s5 --runs-dir runs/round26 --jobs 1
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
@@ -111,9 +118,12 @@ hgg/HypersonicGlide-v0:
 #       eval_freq: 250000
 #       n_episodes: 500
 #       seed: 1000000
-#       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750]
+#       validation: [Val-Range7000, Val-PV7, Val-Divert0.7-600, Val-Range6750,
+#                    Val-Range6750-PV7]
 #       val_episodes: 500
 #       keep_checks: true
+#       speed_bar_mps: 44.0
+#       average: {decay: 0.95, after_steps: 1000000}
 #   - callbacks.monitor.ScenarioMonitorCallback:
 #       scenarios: [Short, PV=10, Divert=1.0-480]
 #       eval_freq: 250000
