@@ -348,39 +348,12 @@ def test_same_seed_same_policy_and_checks_do_not_perturb_training(tmp_path: Path
     assert ca == cb == cc
 
 
-def test_a_second_stop_while_the_run_saves_does_not_cut_the_save_short(tmp_path, monkeypatch):
-    """A study's Ctrl-C reaches a worker twice: from the terminal, then as the study's SIGTERM.
-    The second one, arriving while the run saves, must wait until meta.json is written."""
+@pytest.fixture
+def sigterm_in_the_save(monkeypatch):
+    """Send SIGTERM from inside the run's save (as it writes the HParams, before meta.json)."""
     import signal
 
     import hgg.train as tr
-
-    real = tr._log_hparams
-
-    def log_then_sigterm(*args, **kwargs):
-        signal.raise_signal(signal.SIGTERM)  # in the middle of the save
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(tr, "_log_hparams", log_then_sigterm)
-    cfg = _small_config(tmp_path, callback=None)
-    out = tr.train(cfg, seed=4, runs_dir=tmp_path, progress=False,
-                   extra_callbacks=[_InterruptAt(700)])
-    assert out["interrupted"]
-    meta = json.loads((Path(out["run_dir"]) / "meta.json").read_text())
-    assert meta["segments"][0]["interrupted"] is True
-    assert (Path(out["run_dir"]) / "tb").is_dir()
-
-
-def test_a_stop_while_a_finished_run_saves_comes_after_its_final_model(tmp_path, monkeypatch):
-    import signal
-
-    import hgg.train as tr
-
-    class Stop(Exception):
-        pass
-
-    def stop(signum, frame):
-        raise Stop
 
     real = tr._log_hparams
 
@@ -389,11 +362,40 @@ def test_a_stop_while_a_finished_run_saves_comes_after_its_final_model(tmp_path,
         return real(*args, **kwargs)
 
     monkeypatch.setattr(tr, "_log_hparams", log_then_sigterm)
+
+
+def test_a_second_stop_while_the_run_saves_does_not_cut_the_save_short(tmp_path,
+                                                                       sigterm_in_the_save):
+    """A study's Ctrl-C reaches a worker twice: from the terminal, then as the study's SIGTERM.
+    The second one, arriving while the run saves, must wait until meta.json is written."""
+    from hgg.train import train
+
+    cfg = _small_config(tmp_path, callback=None)
+    out = train(cfg, seed=4, runs_dir=tmp_path, progress=False,
+                extra_callbacks=[_InterruptAt(700)])
+    assert out["interrupted"]
+    meta = json.loads((Path(out["run_dir"]) / "meta.json").read_text())
+    assert meta["segments"][0]["interrupted"] is True
+    assert (Path(out["run_dir"]) / "tb").is_dir()
+
+
+def test_a_stop_while_a_finished_run_saves_comes_after_its_final_model(tmp_path,
+                                                                       sigterm_in_the_save):
+    import signal
+
+    from hgg.train import train
+
+    class Stop(Exception):
+        pass
+
+    def stop(signum, frame):
+        raise Stop
+
     old = signal.signal(signal.SIGTERM, stop)
     try:
         cfg = _small_config(tmp_path, callback=None, n_timesteps=1024)
         with pytest.raises(Stop):
-            tr.train(cfg, seed=4, runs_dir=tmp_path, progress=False)
+            train(cfg, seed=4, runs_dir=tmp_path, progress=False)
     finally:
         signal.signal(signal.SIGTERM, old)
     (run,) = [p for p in tmp_path.glob("*/") if (p / "meta.json").is_file()]
