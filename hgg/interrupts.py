@@ -28,6 +28,13 @@ from collections.abc import Callable, Iterator
 __all__ = ["StopSignals", "signals_deferred", "stop_then_save"]
 
 
+def _put_back(previous: dict[int, object]) -> None:
+    """Reinstate the handlers ``previous`` holds and empty it, so a second call does nothing."""
+    while previous:
+        num, handler = previous.popitem()
+        signal.signal(num, handler)  # type: ignore[arg-type]
+
+
 @contextlib.contextmanager
 def signals_deferred(
     signums: tuple[int, ...] = (signal.SIGINT, signal.SIGTERM),
@@ -51,16 +58,11 @@ def signals_deferred(
     def note(signum: int, _frame: object) -> None:
         noted.append(signum)
 
-    def restore() -> None:
-        while previous:
-            num, handler = previous.popitem()
-            signal.signal(num, handler)  # type: ignore[arg-type]
-
     def deliver() -> None:
         nonlocal delivered
         if noted and not delivered:
             delivered = True
-            restore()
+            _put_back(previous)
             signal.raise_signal(noted[0])  # the old handler acts on it at once
 
     try:
@@ -69,7 +71,7 @@ def signals_deferred(
                 previous[num] = signal.signal(num, note)
         yield deliver
     finally:
-        restore()
+        _put_back(previous)
         deliver()  # one that came after the last check, or while the block raised
 
 
@@ -130,7 +132,6 @@ def stop_then_save(
             previous[num] = signal.signal(num, state._handle)
         yield state
     finally:
-        for num, handler in previous.items():
-            signal.signal(num, handler)  # type: ignore[arg-type]
+        _put_back(previous)
         if state.noted and not state.stopped:
             signal.raise_signal(state.noted[0])
