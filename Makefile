@@ -35,7 +35,7 @@ test-fast: $(STAMP)
 	$(BIN)/pytest -n 2 -q -m "not slow"
 
 bench: $(STAMP)  ## env and learner throughput table (bench_out/)
-	$(PYTHON) -m hgg.bench --out bench_out
+	$(PYTHON) -m hgg.experiments.bench --out bench_out
 
 lint: $(STAMP)  ## ruff, mypy and the import layers (pyproject.toml [tool.importlinter])
 	$(BIN)/ruff check hgg callbacks tests
@@ -56,7 +56,7 @@ study: $(STAMP)  ## the main recipe on 5 seeds, each policy chosen by validation
 		--out docs/study --runs-dir runs/study
 
 bench-train: $(STAMP)  ## time to 99 % success from scratch
-	$(PYTHON) -m hgg.bench_train --config $(CONFIG) --seed $(SEED)
+	$(PYTHON) -m hgg.experiments.bench_train --config $(CONFIG) --seed $(SEED)
 
 tensorboard: $(STAMP)  ## TensorBoard on runs/, opening on the Mission view (custom scalars)
 	$(PYTHON) -m callbacks.dashboard --logdir runs

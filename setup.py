@@ -2,7 +2,7 @@
 
 The shipped policy (``models/ppo_lstm_optim/``) and the LQR references (``models/lqr/*.npz``)
 stay in ``models/`` in the repository, where new policies are exported too. A wheel (and so
-a non-editable install) gets copies under ``hgg/_shipped/``, which :mod:`hgg.shipped` finds
+a non-editable install) gets copies under ``hgg/_shipped/``, which :mod:`hgg.common.shipped` finds
 with ``importlib.resources``. Whatever those folders hold at build time is copied. An
 editable install copies nothing: the source tree's ``models/`` is read in place.
 """
@@ -16,7 +16,7 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
-# Kept in step with hgg.shipped.SHIPPED (not imported: the build must not import hgg).
+# Kept in step with hgg.common.shipped.SHIPPED (not imported: the build must not import hgg).
 SHIPPED = {"ppo_lstm_optim": ("*",), "ppo_lstm_wide": ("*",), "lqr": ("*.npz",)}
 
 

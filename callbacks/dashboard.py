@@ -153,7 +153,7 @@ class DashboardCallback(BaseCallback):
         return True
 
     def _limits(self) -> dict[str, float]:
-        from hgg.params import Simulation
+        from hgg.model.params import Simulation
 
         sim = Simulation()
         try:
@@ -195,7 +195,7 @@ class DashboardCallback(BaseCallback):
         import pandas as pd
         from stable_baselines3.common.logger import Image
 
-        from hgg.figures import fig6_figure
+        from hgg.results.figures import fig6_figure
 
         infos = cb.last_infos
         df = pd.DataFrame({k: [i[k] for i in infos] for k in

@@ -35,7 +35,7 @@ class EpisodeStatsCallback(BaseCallback):
     peak heating rate (W/m^2), dynamic pressure (Pa) and load (m/s^2), episode length (mean
     and max, steps) and return (mean, standard deviation and minimum: the series of the
     paper's Fig. 4). Optionally appends the same numbers, with the learning rate, clip range
-    and approximate KL in force, to a CSV file (one row per rollout), which ``hgg.train``
+    and approximate KL in force, to a CSV file (one row per rollout), which ``hgg.learn.train``
     uses for learning-curve plots; those three are not logged to TensorBoard again, where
     SB3's ``train/learning_rate``, ``train/clip_range`` and ``train/approx_kl`` hold them.
 

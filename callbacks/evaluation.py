@@ -1,7 +1,7 @@
 """Periodic deterministic evaluation on fresh episodes; keeps the best policy of a run.
 
 Which check is "best" is the run's selection rule, and it may use only the training scenario
-and hgg's own validation conditions (:data:`hgg.scenarios.VALIDATION_SCENARIOS`), never a
+and hgg's own validation conditions (:data:`hgg.model.scenarios.VALIDATION_SCENARIOS`), never a
 Table 6 test row: see :func:`selection_key`.
 """
 
@@ -96,7 +96,7 @@ def reselect(run: str | Path, success_bar: float = 0.998,
     Raises:
         FileNotFoundError: the run has no logged checks.
     """
-    from hgg.io_utils import read_jsonl
+    from hgg.common.io_utils import read_jsonl
 
     checks = read_jsonl(Path(run) / "evaluations.jsonl")
     if not checks:
@@ -150,7 +150,7 @@ class DeterministicEvalCallback(BaseCallback):
     every evaluation, so successive results compare policies, not luck. Results go to
     TensorBoard under ``eval/`` and to ``evaluations.jsonl``; the best policy so far (highest
     success rate, then lowest mean miss) is saved as ``best/`` (exported folder, see
-    :func:`hgg.policy_io.export_policy`) and ``best_model.zip`` with its VecNormalize.
+    :func:`hgg.learn.policy_io.export_policy`) and ``best_model.zip`` with its VecNormalize.
 
     Args:
         eval_freq: env steps between evaluations (checked at the end of each rollout).
@@ -162,11 +162,11 @@ class DeterministicEvalCallback(BaseCallback):
         save_path: folder for ``best/`` and the log (``None``: no files).
         stop_at_success: stop training once the success rate reaches this (``None``: never).
         validation: names of validation conditions to fly at each check as well (for
-            instance ``hgg.scenarios.VALIDATION_SCENARIOS``); they enter the choice of the
+            instance ``hgg.model.scenarios.VALIDATION_SCENARIOS``); they enter the choice of the
             best policy (:func:`selection_key`). Table 6 test rows are refused.
         val_episodes: episodes per validation condition per check.
         val_seed: seed of the first validation env (default
-            :data:`hgg.scenarios.VALIDATION_SEED`).
+            :data:`hgg.model.scenarios.VALIDATION_SEED`).
         success_bar: check success rate a policy must reach before validation ranks it.
         speed_bar_mps: with a value, the rule's speed tier (:func:`selection_key`): among
             checks at the Optim bar, those whose mean terminal speed error is at most this
@@ -202,7 +202,7 @@ class DeterministicEvalCallback(BaseCallback):
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
-        from hgg.scenarios import TEST_SCENARIOS, VALIDATION_SEED, get_scenario
+        from hgg.model.scenarios import TEST_SCENARIOS, VALIDATION_SEED, get_scenario
 
         if isinstance(validation, str):
             raise ValueError(f"validation must be a list of scenario names, got {validation!r}")
@@ -211,7 +211,7 @@ class DeterministicEvalCallback(BaseCallback):
             if name in TEST_SCENARIOS:
                 raise ValueError(
                     f"validation condition {name!r} is a Table 6 test row; checkpoint "
-                    "selection may not use test scenarios (use hgg.scenarios.VALIDATION_SCENARIOS)"
+                    "selection may not use test scenarios (use hgg.model.scenarios.VALIDATION_SCENARIOS)"
                 )
         if int(n_episodes) < 1 or int(val_episodes) < 1 or int(eval_freq) < 1:
             raise ValueError("eval_freq, n_episodes and val_episodes must be positive")
@@ -292,7 +292,7 @@ class DeterministicEvalCallback(BaseCallback):
         check's folder under ``checks/`` when the run keeps its checks. Without that folder the
         next check is kept as the best, so the run still ends with a ``best/``.
         """
-        from hgg.io_utils import atomic_write_text
+        from hgg.common.io_utils import atomic_write_text
 
         assert self.save_path is not None
         now = int(self.model.num_timesteps)  # type: ignore[union-attr]
@@ -355,7 +355,7 @@ class DeterministicEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, Any]:
         """Evaluate the current policy now; returns the summary (see ``summarise_episodes``)."""
-        from hgg.policy_io import controller_for_model, fly_episodes, summarise_episodes
+        from hgg.learn.policy_io import controller_for_model, fly_episodes, summarise_episodes
 
         m: Any = self.model
         ctrl = controller_for_model(m)
@@ -428,7 +428,7 @@ class DeterministicEvalCallback(BaseCallback):
         if self.save_path:
             with open(self.save_path / "evaluations.jsonl", "a") as f:
                 f.write(json.dumps(s) + "\n")
-            from hgg.policy_io import export_policy
+            from hgg.learn.policy_io import export_policy
 
             vn = m.get_vec_normalize_env()
             if self.keep_checks:

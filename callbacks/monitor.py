@@ -51,7 +51,7 @@ class ScenarioMonitorCallback(BaseCallback):
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
-        from hgg.scenarios import get_scenario
+        from hgg.model.scenarios import get_scenario
 
         if isinstance(scenarios, str) or not scenarios:
             raise ValueError(f"scenarios must be a non-empty list of names, got {scenarios!r}")
@@ -76,7 +76,7 @@ class ScenarioMonitorCallback(BaseCallback):
         return True
 
     def _on_rollout_end(self) -> None:
-        from hgg.policy_io import controller_for_model, fly_episodes, summarise_episodes
+        from hgg.learn.policy_io import controller_for_model, fly_episodes, summarise_episodes
 
         m: Any = self.model
         if not self._every.due(m.num_timesteps):

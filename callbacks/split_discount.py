@@ -12,7 +12,7 @@ shorter range first (docs/training.md).
 discounts the bonus of Eq. 20c with ``gamma_bonus``. The algorithm's critic learns the shaping
 stream; a small feed-forward critic of the bonus stream, trained here after each rollout,
 gives the second stream's baseline. The policy learns from the sum of both streams'
-GAE(lambda) advantages (:class:`hgg.buffers.SplitDiscountRolloutBuffer`).
+GAE(lambda) advantages (:class:`hgg.learn.buffers.SplitDiscountRolloutBuffer`).
 
 List it after :class:`callbacks.truncated_bptt.TruncatedBPTTCallback` (it keeps that
 callback's sequence length). Episodes that end at the time limit are treated as the
@@ -68,7 +68,7 @@ class SplitDiscountCallback(BaseCallback):
 
     # -- set-up ------------------------------------------------------------------------------
     def _on_training_start(self) -> None:
-        from hgg.buffers import ChunkedRecurrentRolloutBuffer, SplitDiscountRolloutBuffer
+        from hgg.learn.buffers import ChunkedRecurrentRolloutBuffer, SplitDiscountRolloutBuffer
 
         m: Any = self.model
         buf = getattr(m, "rollout_buffer", None)
@@ -107,7 +107,7 @@ class SplitDiscountCallback(BaseCallback):
         return float(np.sqrt(vn.ret_rms.var + vn.epsilon)), float(vn.clip_reward)
 
     def _on_step(self) -> bool:
-        from hgg.buffers import SplitDiscountRolloutBuffer
+        from hgg.learn.buffers import SplitDiscountRolloutBuffer
 
         buf: Any = getattr(self.model, "rollout_buffer", None)
         if not isinstance(buf, SplitDiscountRolloutBuffer):

@@ -12,7 +12,7 @@ Forward values at the first update epoch are unchanged; later epochs start each 
 the rollout's (slightly older) state rather than recomputing it.
 
 The callback fills one hook, ``_on_training_start``: it replaces the model's rollout buffer
-by a :class:`hgg.buffers.ChunkedRecurrentRolloutBuffer` with the same settings.
+by a :class:`hgg.learn.buffers.ChunkedRecurrentRolloutBuffer` with the same settings.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ class TruncatedBPTTCallback(BaseCallback):
         self.max_length = max_length
 
     def _on_training_start(self) -> None:
-        from hgg.buffers import ChunkedRecurrentRolloutBuffer
+        from hgg.learn.buffers import ChunkedRecurrentRolloutBuffer
 
         buf = getattr(self.model, "rollout_buffer", None)
         if buf is None or not hasattr(buf, "hidden_state_shape"):

@@ -16,11 +16,14 @@ from typing import Any
 
 import gymnasium as gym
 
-from hgg.params import ParameterError, Scenario
-from hgg.scenarios import SCENARIOS, UnknownScenarioError, get_scenario
+from hgg.common import compat
+from hgg.model.params import ParameterError, Scenario
+from hgg.model.scenarios import SCENARIOS, UnknownScenarioError, get_scenario
 
 __version__ = "0.1.0"
 ENV_ID = "hgg/HypersonicGlide-v0"
+
+compat.install()  # old module paths (hgg.policies, ...) still import: saved zips name them
 
 if ENV_ID not in gym.registry:
     gym.register(id=ENV_ID, entry_point="hgg.envs:make_env")
@@ -30,7 +33,7 @@ if ENV_ID not in gym.registry:
 def __getattr__(name: str) -> Any:
     # load_policy pulls in torch and SB3; import it only when asked for.
     if name == "load_policy":
-        from hgg.policy_io import load_policy
+        from hgg.learn.policy_io import load_policy
 
         return load_policy
     raise AttributeError(f"module 'hgg' has no attribute {name!r}")

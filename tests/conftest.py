@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from hgg import kernel as kn
-from hgg.scenarios import get_scenario
+from hgg.model import kernel as kn
+from hgg.model.scenarios import get_scenario
 
 # Property tests draw the same examples on every run (same seed, same result), so CI cannot
 # pass on one run and fail on the next.

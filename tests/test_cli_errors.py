@@ -13,7 +13,7 @@ import pytest
 
 from hgg import cli
 from hgg.cli import main as cli_main
-from hgg.errors import UsageError
+from hgg.common.errors import UsageError
 from hgg.evaluation.seeds import MAX_USER_SEED
 
 ROOT = Path(__file__).resolve().parent.parent

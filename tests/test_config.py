@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hgg.config import ConfigError, load_config, parse_config
+from hgg.learn.config import ConfigError, load_config, parse_config
 
 ROOT = Path(__file__).resolve().parent.parent
 MAIN = ROOT / "zoo_configs" / "ppo_lstm_optim.yml"
@@ -76,7 +76,7 @@ def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
         (lambda b: b.update(callback=[{"callbacks.kl_servo.KLServoCallback": {"kl_targ": 1}}]),
          "callback[0].callbacks.kl_servo.KLServoCallback.kl_targ"),
         (lambda b: b.pop("policy"), "policy"),
-        (lambda b: b.update(policy="hgg.policies.NoSuchPolicy"), "policy"),
+        (lambda b: b.update(policy="hgg.learn.policies.NoSuchPolicy"), "policy"),
         (lambda b: b.update(batch_size=10**7), "batch_size"),
     ],
 )

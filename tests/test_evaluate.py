@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hgg import evaluate as ev
+from hgg import evaluation as ev
 from hgg.cli import main as cli_main
-from hgg.scenarios import SCENARIOS
+from hgg.model.scenarios import SCENARIOS
 
 TESTS_DIR = str(Path(__file__).resolve().parent)
 
@@ -191,13 +191,13 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
         c.name = f"{kind}-standin"
         return c
 
-    import hgg.evaluation.controllers as ctl
+    import hgg.evaluation.factory as ctl
 
     monkeypatch.setattr(ctl, "build_controller", fake_build)
-    import hgg.figures
+    import hgg.results.figures
 
     drawn = []  # drawing is tested in test_figures; here only that eval-all asks for it
-    monkeypatch.setattr(hgg.figures, "make_figures", lambda res, **kw: drawn.append(res) or [])
+    monkeypatch.setattr(hgg.results.figures, "make_figures", lambda res, **kw: drawn.append(res) or [])
     out, page = tmp_path / "results", tmp_path / "docs" / "results.md"
     rc = cli_main(["eval-all", "--episodes", "2", "--out", str(out), "--page", str(page),
                    "--no-progress", "--logdir", "none"])
@@ -226,7 +226,7 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
 
 
 def test_shipped_policy_if_present():
-    policy_io = pytest.importorskip("hgg.policy_io")
+    policy_io = pytest.importorskip("hgg.learn.policy_io")
     try:
         ctrl = policy_io.load_policy(None)
     except (FileNotFoundError, OSError, policy_io.PolicyLoadError) as exc:

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hgg import figures
 from hgg.cli import main as cli_main
+from hgg.results import figures
 
 
 def synthetic_trajectory(n=120):
@@ -111,7 +111,7 @@ def test_learning_curves_round_trip_through_csv_and_are_found_beside_a_model(tmp
 
 
 def test_the_shipped_policy_carries_its_learning_curves():
-    from hgg.policy_io import SHIPPED_MODEL_DIR
+    from hgg.learn.policy_io import SHIPPED_MODEL_DIR
 
     found = figures.learning_log_for(SHIPPED_MODEL_DIR)
     assert found is not None and found.name == figures.LEARNING_CURVES

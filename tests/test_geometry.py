@@ -12,8 +12,8 @@ from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from hgg.core import geometry as geo
-from hgg.randomisation import nominal_episode, sample_episode, sample_initial_conditions
-from hgg.scenarios import get_scenario
+from hgg.model.randomisation import nominal_episode, sample_episode, sample_initial_conditions
+from hgg.model.scenarios import get_scenario
 
 RE = 6378.0e3
 D2R = math.pi / 180.0

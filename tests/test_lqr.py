@@ -8,18 +8,18 @@ import math
 import numpy as np
 import pytest
 
-from hgg import kernel as kn
-from hgg.controllers import Controller
-from hgg.core.geometry import haversine, reference_heading, target_longitude
-from hgg.envs.vec import GlideVecEnv
-from hgg.lqr import load_reference, make_lqr_controller, solve_reference
-from hgg.lqr.reference import (
+from hgg.baselines.lqr import load_reference, make_lqr_controller, solve_reference
+from hgg.baselines.lqr.reference import (
     casadi_dynamics,
     mission_scenario,
     save_reference,
 )
-from hgg.lqr.reference import load_reference as load_ref_path
-from hgg.lqr.tracker import PAPER_ORDER, linearise, mission_rotation, rotate_states
+from hgg.baselines.lqr.reference import load_reference as load_ref_path
+from hgg.baselines.lqr.tracker import PAPER_ORDER, linearise, mission_rotation, rotate_states
+from hgg.core.geometry import haversine, reference_heading, target_longitude
+from hgg.envs.controller import Controller
+from hgg.envs.vec import GlideVecEnv
+from hgg.model import kernel as kn
 
 D2R = math.pi / 180.0
 

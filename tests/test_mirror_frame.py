@@ -14,10 +14,10 @@ import math
 import numpy as np
 import pytest
 
-from hgg import kernel as kn
 from hgg.envs import GlideEnv, GlideVecEnv
-from hgg.params import ParameterError, Scenario
-from hgg.scenarios import get_scenario, scenario_for
+from hgg.model import kernel as kn
+from hgg.model.params import ParameterError, Scenario
+from hgg.model.scenarios import get_scenario, scenario_for
 
 RE = 6378.0e3
 D2R = math.pi / 180.0
@@ -177,10 +177,10 @@ def test_mirror_frame_settings_are_checked_and_carried():
 
 
 def test_the_lqr_and_the_npc_refuse_the_mirror_frame():
-    from hgg.errors import ModelRefusedError
-    from hgg.lqr import make_lqr_controller
-    from hgg.npc import NPCRefusedError
-    from hgg.npc.controller import check_scenario
+    from hgg.baselines.lqr import make_lqr_controller
+    from hgg.baselines.npc import NPCRefusedError
+    from hgg.baselines.npc.controller import check_scenario
+    from hgg.common.errors import ModelRefusedError
 
     with pytest.raises(NPCRefusedError, match="mirror_frame"):
         check_scenario(get_scenario("Optim", MIRROR))

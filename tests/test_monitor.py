@@ -10,8 +10,8 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from callbacks.monitor import ScenarioMonitorCallback
 from hgg.envs.vec import GlideVecEnv
-from hgg.params import ParameterError
-from hgg.policies import FusedLstmPolicy, table5_policy_kwargs
+from hgg.learn.policies import FusedLstmPolicy, table5_policy_kwargs
+from hgg.model.params import ParameterError
 
 
 def test_monitor_logs_each_scenario_at_each_look(tmp_path):

@@ -1,4 +1,4 @@
-"""The numerical predictor-corrector guidance (hgg.npc): predictor fidelity, corrector
+"""The numerical predictor-corrector guidance (hgg.baselines.npc): predictor fidelity, corrector
 convergence, lateral corridor, filters, refusals and the ``--controller npc`` registration."""
 
 from __future__ import annotations
@@ -8,18 +8,18 @@ import math
 import numpy as np
 import pytest
 
-from hgg import kernel as kn
+from hgg.baselines.npc import NPCConfig, NPCController, NPCRefusedError, make_npc_controller
+from hgg.baselines.npc import predictor as pr
+from hgg.baselines.npc.config import predictor_constants
+from hgg.baselines.npc.filters import sensed_ratios
+from hgg.common.errors import ModelRefusedError
 from hgg.core.geometry import haversine
 from hgg.envs.vec import GlideVecEnv
-from hgg.errors import ModelRefusedError
 from hgg.evaluation.chunk import run_chunk
-from hgg.evaluation.controllers import check_controller_choice
-from hgg.npc import NPCConfig, NPCController, NPCRefusedError, make_npc_controller
-from hgg.npc import predictor as pr
-from hgg.npc.config import predictor_constants
-from hgg.npc.filters import sensed_ratios
-from hgg.randomisation import nominal_episode, sample_initial_conditions
-from hgg.scenarios import get_scenario
+from hgg.evaluation.factory import check_controller_choice
+from hgg.model import kernel as kn
+from hgg.model.randomisation import nominal_episode, sample_initial_conditions
+from hgg.model.scenarios import get_scenario
 
 D2R = math.pi / 180.0
 

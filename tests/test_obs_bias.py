@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hgg import randomisation as rnd
 from hgg.envs import GlideEnv, GlideVecEnv, make_env
 from hgg.envs import wrappers as W
-from hgg.params import ParameterError
-from hgg.scenarios import SCENARIOS, get_scenario
+from hgg.model import randomisation as rnd
+from hgg.model.params import ParameterError
+from hgg.model.scenarios import SCENARIOS, get_scenario
 
 
 def test_no_named_scenario_draws_a_bias():

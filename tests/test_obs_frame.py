@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from hgg.envs import GlideEnv, GlideVecEnv
-from hgg.params import ParameterError, Scenario, observation_settings
-from hgg.scenarios import get_scenario, scenario_for
+from hgg.model.params import ParameterError, Scenario, observation_settings
+from hgg.model.scenarios import get_scenario, scenario_for
 
 RE = 6378.0e3
 D2R = math.pi / 180.0
@@ -127,7 +127,7 @@ def test_scenario_for_gives_a_policy_its_own_frame():
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
     from hgg.evaluation.chunk import run_chunk
-    from hgg.policy_io import fly_episodes
+    from hgg.learn.policy_io import fly_episodes
 
     want = GlideVecEnv(3, "Short", TRACK, enforce_constraints=False, seed=11).reset()
     enu = GlideVecEnv(3, "Short", None, enforce_constraints=False, seed=11).reset()
@@ -146,7 +146,7 @@ def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
 def _tiny_model(frame: str):
     from sb3_contrib import RecurrentPPO
 
-    from hgg.policies import FusedLstmPolicy
+    from hgg.learn.policies import FusedLstmPolicy
 
     env = GlideVecEnv(2, "Optim", {"velocity_error_frame": frame}, seed=0)
     return RecurrentPPO(FusedLstmPolicy, env, n_steps=8, batch_size=16,
@@ -155,7 +155,12 @@ def _tiny_model(frame: str):
 
 
 def test_an_exported_policy_keeps_its_frame(tmp_path):
-    from hgg.policy_io import PolicyLoadError, controller_for_model, export_policy, load_policy
+    from hgg.learn.policy_io import (
+        PolicyLoadError,
+        controller_for_model,
+        export_policy,
+        load_policy,
+    )
 
     model = _tiny_model("track")
     full = TRACK | {"rotation_inputs": False, "mirror_frame": False}
@@ -182,7 +187,7 @@ def test_an_exported_policy_keeps_its_frame(tmp_path):
 def test_a_checkpoint_of_an_hgg_run_reads_its_frame_from_the_runs_config(tmp_path):
     import yaml
 
-    from hgg.policy_io import load_policy
+    from hgg.learn.policy_io import load_policy
 
     run = tmp_path / "run"
     run.mkdir()

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from hgg.envs import GlideEnv, GlideVecEnv
-from hgg.params import ParameterError, Scenario, observation_size
-from hgg.scenarios import get_scenario, scenario_for
+from hgg.model.params import ParameterError, Scenario, observation_size
+from hgg.model.scenarios import get_scenario, scenario_for
 
 RE = 6378.0e3
 D2R = math.pi / 180.0
@@ -97,7 +97,7 @@ def test_the_setting_is_checked_and_sized():
 def _tiny_model(overrides: dict):
     from sb3_contrib import RecurrentPPO
 
-    from hgg.policies import FusedLstmPolicy
+    from hgg.learn.policies import FusedLstmPolicy
 
     env = GlideVecEnv(2, "Optim", overrides, seed=0)
     return RecurrentPPO(FusedLstmPolicy, env, n_steps=8, batch_size=16,
@@ -106,8 +106,8 @@ def _tiny_model(overrides: dict):
 
 
 def test_a_12_input_policy_exports_loads_and_flies(tmp_path):
-    from hgg.evaluation.controllers import ModelMismatchError, check_controller
-    from hgg.policy_io import PolicyLoadError, export_policy, fly_episodes, load_policy
+    from hgg.evaluation.factory import ModelMismatchError, check_controller
+    from hgg.learn.policy_io import PolicyLoadError, export_policy, fly_episodes, load_policy
 
     over = ROT | {"velocity_error_frame": "track"}
     out = export_policy(_tiny_model(over), None, tmp_path / "p")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from hgg.shipped import SHIPPED
+from hgg.common.shipped import SHIPPED
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -73,7 +73,7 @@ def test_installed_wheel_flies_hgg_eval_and_demo_from_any_folder(wheel, tmp_path
                               capture_output=True, text=True, timeout=600)
 
     where = subprocess.run(
-        [sys.executable, "-c", "import hgg.policy_io as p, hgg.lqr.reference as r; "
+        [sys.executable, "-c", "import hgg.learn.policy_io as p, hgg.baselines.lqr.reference as r; "
          "print(p.__file__); print(p.SHIPPED_MODEL_DIR); print(r.reference_path('lat0'))"],
         cwd=elsewhere, env=env, capture_output=True, text=True, timeout=300,
     )

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import hgg
-from hgg.params import (
+from hgg.model.params import (
     Actuator,
     Earth,
     Mission,
@@ -23,7 +23,7 @@ from hgg.params import (
     apply_overrides,
     parameter_names,
 )
-from hgg.scenarios import SCENARIOS, UnknownScenarioError, get_scenario
+from hgg.model.scenarios import SCENARIOS, UnknownScenarioError, get_scenario
 
 TABLE6 = ["Ideal", "ICV", "Optim", "Divert=1.0-480", "Divert=1.0-720", "PV=5", "PV=10", "Short",
           "SN=1", "MV/SV=10%", "Optim-noAF"]
@@ -338,7 +338,7 @@ def _initial_range(ep, s) -> float:
 
 
 def test_fixed_range_spread_flies_the_shifted_range_with_the_same_draws():
-    from hgg.randomisation import sample_episode
+    from hgg.model.randomisation import sample_episode
 
     short = get_scenario("Short")
     shifted = get_scenario("Optim", {"range_spread_m": (-1500.0e3, -1500.0e3)})
@@ -349,7 +349,7 @@ def test_fixed_range_spread_flies_the_shifted_range_with_the_same_draws():
 
 
 def test_wide_range_training_scenario_spans_6000_to_9500_km():
-    from hgg.randomisation import sample_episode
+    from hgg.model.randomisation import sample_episode
 
     s = get_scenario("Train-Range6000-9500")
     d = [_initial_range(sample_episode(np.random.default_rng(i), s), s) for i in range(300)]

@@ -15,11 +15,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hgg import kernel as kn
 from hgg.core import aerodynamics, atmosphere, constraints, eom
 from hgg.core.integrator import make_rk4_lanes
 from hgg.envs import GlideEnv
-from hgg.randomisation import nominal_episode
+from hgg.model import kernel as kn
+from hgg.model.randomisation import nominal_episode
 
 RE = 6378.0e3
 MU = 3.986004418e14

@@ -10,7 +10,12 @@ from sb3_contrib.common.recurrent.buffers import RecurrentRolloutBuffer
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 
-from hgg.policies import FusedGruPolicy, FusedLstmPolicy, TanhMlpFeatures, table5_policy_kwargs
+from hgg.learn.policies import (
+    FusedGruPolicy,
+    FusedLstmPolicy,
+    TanhMlpFeatures,
+    table5_policy_kwargs,
+)
 
 OBS = spaces.Box(-np.inf, np.inf, shape=(9,), dtype=np.float32)
 ACT = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)

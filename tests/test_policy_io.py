@@ -11,10 +11,10 @@ import torch as th
 from sb3_contrib import RecurrentPPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from hgg.controllers import Controller
+from hgg.envs.controller import Controller
 from hgg.envs.vec import GlideVecEnv
-from hgg.policies import FusedLstmPolicy, table5_policy_kwargs
-from hgg.policy_io import (
+from hgg.learn.policies import FusedLstmPolicy, table5_policy_kwargs
+from hgg.learn.policy_io import (
     SHIPPED_MODEL_DIR,
     PolicyLoadError,
     export_policy,
@@ -109,7 +109,7 @@ def test_policy_for_another_observation_size(trained, tmp_path) -> None:
     # a checkpoint trained on another observation space
     import gymnasium as gym
 
-    from hgg.policies import FusedLstmPolicy as P
+    from hgg.learn.policies import FusedLstmPolicy as P
 
     other = RecurrentPPO(P, gym.make("Pendulum-v1"), n_steps=16, batch_size=16,
                          policy_kwargs={"lstm_hidden_size": 4})

@@ -11,9 +11,9 @@ import sys
 import pandas as pd
 import pytest
 
-from hgg import io_utils
 from hgg.cli import main as cli_main
-from hgg.io_utils import ResultsFolder, atomic_write_text
+from hgg.common import io_utils
+from hgg.common.io_utils import ResultsFolder, atomic_write_text
 
 
 def _eval(out, *extra):

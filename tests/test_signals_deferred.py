@@ -1,4 +1,4 @@
-"""hgg.interrupts.signals_deferred: signals held until a safe point, then handed back."""
+"""hgg.common.interrupts.signals_deferred: signals held until a safe point, then handed back."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import threading
 
 import pytest
 
-from hgg.interrupts import signals_deferred
+from hgg.common.interrupts import signals_deferred
 
 
 class Boom(Exception):
@@ -117,7 +117,7 @@ def test_outside_the_main_thread_nothing_changes():
 
 # -- stop_then_save: the first signal stops the job, later ones wait for its save -----------------
 def test_first_signal_stops_the_job_and_a_second_one_waits_for_the_save(sigterm_raises_boom):
-    from hgg.interrupts import stop_then_save
+    from hgg.common.interrupts import stop_then_save
 
     saved = []
     with stop_then_save() as stops:
@@ -133,7 +133,7 @@ def test_first_signal_stops_the_job_and_a_second_one_waits_for_the_save(sigterm_
 
 
 def test_a_signal_while_a_finished_job_saves_is_delivered_after_the_save(sigterm_raises_boom):
-    from hgg.interrupts import stop_then_save
+    from hgg.common.interrupts import stop_then_save
 
     saved = []
     with pytest.raises(Boom):
@@ -145,7 +145,7 @@ def test_a_signal_while_a_finished_job_saves_is_delivered_after_the_save(sigterm
 
 
 def test_two_signals_before_saving_raise_once(sigterm_raises_boom):
-    from hgg.interrupts import stop_then_save
+    from hgg.common.interrupts import stop_then_save
 
     with stop_then_save() as stops:
         with pytest.raises(KeyboardInterrupt):
@@ -155,7 +155,7 @@ def test_two_signals_before_saving_raise_once(sigterm_raises_boom):
 
 
 def test_a_callers_own_sigint_handler_is_left_alone():
-    from hgg.interrupts import stop_then_save
+    from hgg.common.interrupts import stop_then_save
 
     old = signal.signal(signal.SIGINT, _boom)
     try:
@@ -168,7 +168,7 @@ def test_a_callers_own_sigint_handler_is_left_alone():
 
 
 def test_stop_then_save_outside_the_main_thread_changes_nothing():
-    from hgg.interrupts import stop_then_save
+    from hgg.common.interrupts import stop_then_save
 
     seen = []
 

@@ -9,7 +9,7 @@ from gymnasium import spaces
 from sb3_contrib.common.recurrent.buffers import RecurrentRolloutBuffer
 
 from callbacks.split_discount import SplitDiscountCallback
-from hgg.buffers import SplitDiscountRolloutBuffer, gae
+from hgg.learn.buffers import SplitDiscountRolloutBuffer, gae
 
 OBS = spaces.Box(-np.inf, np.inf, (3,), np.float32)
 ACT = spaces.Box(-1, 1, (2,), np.float32)

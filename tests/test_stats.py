@@ -1,4 +1,4 @@
-"""Intervals and CEP (hgg.stats) against bounds computed by hand from their formulas."""
+"""Intervals and CEP (hgg.results.stats) against bounds computed by hand from their formulas."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hgg.stats import cep, mean_ci, wilson
+from hgg.results.stats import cep, mean_ci, wilson
 
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
 

@@ -10,22 +10,22 @@ import pytest
 import yaml
 
 from callbacks.evaluation import DeterministicEvalCallback, meets_bar, selection_key
-from hgg.scenarios import (
+from hgg.experiments.study import STUDY_COLUMNS, parse_seeds, render_page
+from hgg.model.scenarios import (
     SCENARIOS,
     TEST_SCENARIOS,
     VALIDATION_SCENARIOS,
     VALIDATION_SEED,
     get_scenario,
 )
-from hgg.stats import wilson
-from hgg.study import STUDY_COLUMNS, parse_seeds, render_page
+from hgg.results.stats import wilson
 
 ENV = "hgg/HypersonicGlide-v0"
 
 
 def _tiny_config(path: Path) -> Path:
     block = {
-        "n_envs": 4, "n_timesteps": 1024, "policy": "hgg.policies.FusedLstmPolicy",
+        "n_envs": 4, "n_timesteps": 1024, "policy": "hgg.learn.policies.FusedLstmPolicy",
         "normalize": {"norm_obs": True, "norm_reward": True},
         "n_steps": 128, "batch_size": 256, "n_epochs": 1, "learning_rate": 1.0e-3,
         "policy_kwargs": {"lstm_hidden_size": 8, "critic_hidden_size": 4,
@@ -164,8 +164,8 @@ def test_study_trains_selects_tests_and_continues(tmp_path: Path, capsys) -> Non
 
 def test_study_continues_an_interrupted_run(tmp_path: Path) -> None:
     """A job whose run stopped after a checkpoint is resumed, not restarted."""
-    from hgg.study import Job, job_dir, run_job
-    from hgg.train import train
+    from hgg.experiments.study import Job, job_dir, run_job
+    from hgg.learn.train import train
 
     cfg = _tiny_config(tmp_path / "tiny.yml")
     runs = tmp_path / "runs"
@@ -221,7 +221,7 @@ def test_render_page_names_the_gap_and_the_seeds() -> None:
 
 
 def test_recipe_choice_uses_the_bar_and_validation_only() -> None:
-    from hgg.study import recipe_choice
+    from hgg.experiments.study import recipe_choice
 
     rows = []
     # recipe a: both seeds reach the bar, worst validation 99.5; b: better validation, one
@@ -314,7 +314,7 @@ def test_reselect_and_apply_rule(tmp_path: Path) -> None:
 
 
 def test_recipe_choice_speed_tier() -> None:
-    from hgg.study import recipe_choice
+    from hgg.experiments.study import recipe_choice
 
     rows = []
     # a: both seeds at the bar, one kept slow; b: both at the bar and fast, weaker validation
@@ -387,7 +387,7 @@ def test_report_sets_rows_of_several_runs_folders_side_by_side_and_trains_nothin
 
 def test_stopping_one_study_does_not_stop_another_in_the_same_runs_folder(tmp_path: Path) -> None:
     """The stop flag belongs to the study that raised it (its pid), not to the runs folder."""
-    from hgg.study import Job, _job_entry, _stop_file, study
+    from hgg.experiments.study import Job, _job_entry, _stop_file, study
 
     cfg = _tiny_config(tmp_path / "tiny.yml")
     runs = tmp_path / "runs"

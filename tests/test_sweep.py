@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hgg import sweep as sw
 from hgg.cli import main as cli_main
+from hgg.experiments import sweep as sw
 
 STANDIN = "test_evaluate:make_prop"  # tests/test_evaluate.py: a proportional controller
 Z95 = 1.959963984540054

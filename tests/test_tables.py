@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hgg import paper, tables
 from hgg.cli import main as cli_main
-from hgg.evaluate import EPISODE_COLUMNS
-from hgg.io_utils import atomic_path, atomic_write_text
+from hgg.common.io_utils import atomic_path, atomic_write_text
+from hgg.evaluation import EPISODE_COLUMNS
+from hgg.results import paper, tables
 
 
 def synthetic_episodes(scenarios, n, seed=0, steps=None):
@@ -183,7 +183,7 @@ def test_page_and_cli(tmp_path):
 
 
 def test_accuracy_intervals_and_cep():
-    from hgg.stats import mean_ci, wilson
+    from hgg.results.stats import mean_ci, wilson
 
     df, _ = synthetic_episodes(["Optim"], 40, seed=5)
     df.loc[:9, "success"] = False  # 30 of 40

@@ -9,8 +9,8 @@ import pytest
 
 from hgg.core import geometry as geo
 from hgg.envs import GlideEnv, GlideVecEnv
-from hgg.params import ParameterError
-from hgg.tracking import load_profile, record_profile, save_profile
+from hgg.experiments.tracking import load_profile, record_profile, save_profile
+from hgg.model.params import ParameterError
 
 RE = 6378.0e3
 
@@ -85,8 +85,9 @@ def test_bad_profiles_are_refused(tmp_path):
 
 
 def test_eval_set_overrides_parse_and_keep_the_named_seeds():
-    from hgg.evaluate import episode_seed, parse_overrides
-    from hgg.scenarios import get_scenario
+    from hgg.cli.eval import parse_overrides
+    from hgg.evaluation import episode_seed
+    from hgg.model.scenarios import get_scenario
 
     assert parse_overrides(["lag_s=2.0", "lift_var=0.07", "vref_profile=a.npz"]) == {
         "lag_s": 2.0, "lift_var": 0.07, "vref_profile": "a.npz"}

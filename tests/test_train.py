@@ -31,7 +31,7 @@ def _small_config(tmp_path: Path, kl_target: float = 0.001, **changes) -> Path:
 
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
-    from hgg.train import train
+    from hgg.learn.train import train
 
     tmp = tmp_path_factory.mktemp("runs")
     # A constant rate and a KL target far above any update's KL: the servo then raises the
@@ -102,7 +102,7 @@ def test_run_writes_hparams_for_tensorboard(smoke_run) -> None:
     hp = start.session_start_info.hparams
     assert hp["n_envs"].number_value == 8 and hp["n_steps"].number_value == 64
     assert hp["learning_rate"].number_value == pytest.approx(1e-3)
-    assert hp["policy"].string_value == "hgg.policies.FusedLstmPolicy"
+    assert hp["policy"].string_value == "hgg.learn.policies.FusedLstmPolicy"
     assert hp["callback/KLServoCallback/kl_target"].number_value == 1.0
     assert hp["seed"].number_value == 3 and hp["config"].string_value == "small"
     exp = plugin_data_pb2.HParamsPluginData.FromString(content["_hparams_/experiment"]).experiment
@@ -140,7 +140,7 @@ def test_kl_servo_rule() -> None:
 def test_resume_continues_steps_and_optimizer(smoke_run, tmp_path) -> None:
     from sb3_contrib import RecurrentPPO
 
-    from hgg.train import train
+    from hgg.learn.train import train
 
     run = Path(smoke_run["run_dir"])
     last = sorted((run / "checkpoints").glob("*.zip"), key=lambda p: p.stat().st_mtime)[-1]
@@ -180,7 +180,7 @@ class _ServoProbe(BaseCallback):
 def test_resume_with_a_config_keeps_the_servo_factors(tmp_path) -> None:
     from sb3_contrib import RecurrentPPO
 
-    from hgg.train import train
+    from hgg.learn.train import train
 
     # KL target far above the KL: one servo step after the first update (2 updates in all)
     cfg = _small_config(tmp_path, kl_target=1.0, learning_rate=1.0e-3, n_timesteps=1024,
@@ -218,7 +218,7 @@ class _InterruptAt(BaseCallback):
 
 
 def test_ctrl_c_saves_a_checkpoint(tmp_path) -> None:
-    from hgg.train import train
+    from hgg.learn.train import train
 
     cfg = _small_config(tmp_path, callback=None)
     out = train(cfg, seed=4, runs_dir=tmp_path, progress=False, extra_callbacks=[_InterruptAt(700)])
@@ -252,7 +252,7 @@ def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
     # hgg.load_policy finds rl_zoo3's statistics in <env>_<n>/<env>/vecnormalize.pkl ...
     import pickle
 
-    from hgg.policy_io import PolicyLoadError, load_policy
+    from hgg.learn.policy_io import PolicyLoadError, load_policy
 
     stats = model_zip.parent / model_zip.stem / "vecnormalize.pkl"
     ctrl = load_policy(model_zip)
@@ -266,7 +266,7 @@ def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
 
 
 def test_resume_with_new_settings_and_chosen_checkpoint(tmp_path) -> None:
-    from hgg.train import train
+    from hgg.learn.train import train
 
     cfg = _small_config(tmp_path, callback=None, n_timesteps=1024)
     out = train(cfg, seed=5, runs_dir=tmp_path, progress=False)
@@ -322,7 +322,7 @@ def test_same_seed_same_policy_and_checks_do_not_perturb_training(tmp_path: Path
     also fly validation conditions (a check must not move training's random streams)."""
     import torch as th
 
-    from hgg.train import train
+    from hgg.learn.train import train
 
     def run(name: str, validation: list[str] | None) -> tuple[dict, list[dict]]:
         d = tmp_path / name
@@ -353,7 +353,7 @@ def sigterm_in_the_save(monkeypatch):
     """Send SIGTERM from inside the run's save (as it writes the HParams, before meta.json)."""
     import signal
 
-    import hgg.train as tr
+    import hgg.learn.train as tr
 
     real = tr._log_hparams
 
@@ -368,7 +368,7 @@ def test_a_second_stop_while_the_run_saves_does_not_cut_the_save_short(tmp_path,
                                                                        sigterm_in_the_save):
     """A study's Ctrl-C reaches a worker twice: from the terminal, then as the study's SIGTERM.
     The second one, arriving while the run saves, must wait until meta.json is written."""
-    from hgg.train import train
+    from hgg.learn.train import train
 
     cfg = _small_config(tmp_path, callback=None)
     out = train(cfg, seed=4, runs_dir=tmp_path, progress=False,
@@ -383,7 +383,7 @@ def test_a_stop_while_a_finished_run_saves_comes_after_its_final_model(tmp_path,
                                                                        sigterm_in_the_save):
     import signal
 
-    from hgg.train import train
+    from hgg.learn.train import train
 
     class Stop(Exception):
         pass

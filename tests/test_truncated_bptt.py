@@ -11,9 +11,9 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from callbacks.truncated_bptt import TruncatedBPTTCallback
-from hgg.buffers import ChunkedRecurrentRolloutBuffer
 from hgg.envs.vec import GlideVecEnv
-from hgg.policies import FusedLstmPolicy, table5_policy_kwargs
+from hgg.learn.buffers import ChunkedRecurrentRolloutBuffer
+from hgg.learn.policies import FusedLstmPolicy, table5_policy_kwargs
 
 N_ENVS, N_STEPS = 4, 64
 

@@ -222,7 +222,7 @@ def _slowed(monkeypatch, delay: dict) -> None:
     ``delay`` gives it, so that the choice's timing has a known answer."""
     import time
 
-    import hgg.kernel as kn
+    import hgg.model.kernel as kn
     from hgg.envs import vec
 
     serial = kn.step_batch
@@ -290,7 +290,7 @@ def test_parallel_true_stays_serial_for_small_batches_or_one_core(monkeypatch):
 def test_an_episode_does_not_depend_on_its_lane_or_neighbours():
     """Episode 9 of 11 (second block, second lane) equals the same episode flown alone, bit
     for bit, including the fine steps near the target, which its neighbours do not take."""
-    from hgg.policy_io import load_policy
+    from hgg.learn.policy_io import load_policy
 
     ctrl = load_policy()
     big = GlideVecEnv(11, "Optim", ALL_ON, False, seed=40)

@@ -120,7 +120,7 @@ def _config(tmp_path: Path, average: dict | None) -> Path:
 
 
 def test_a_run_checks_the_average_and_trains_on_the_iterate(tmp_path: Path) -> None:
-    from hgg.train import train
+    from hgg.learn.train import train
 
     runs = {}
     for name, average in (("plain", None), ("avg", {"decay": 0.5, "after_steps": 1024})):

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from gymnasium.utils import seeding
 
-from hgg import kernel as kn
 from hgg.envs import GlideEnv, make_env
 from hgg.envs import wrappers as W
-from hgg.randomisation import Episode, sample_episode
+from hgg.model import kernel as kn
+from hgg.model.randomisation import Episode, sample_episode
 
 RE = 6378.0e3
 D2R = math.pi / 180.0

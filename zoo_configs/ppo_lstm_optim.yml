@@ -25,7 +25,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 4000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
   normalize: {norm_obs: true, norm_reward: true}
@@ -44,14 +44,14 @@ hgg/HypersonicGlide-v0:
   max_grad_norm: 0.5
   # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42
     critic_hidden_size: 21
     net_arch: {pi: [20], vf: [5]}
     activation_fn: tanh
-  # Beside Eq. 20's terminal bonus, two graded terms paid on a hit (hgg.params.Reward):
+  # Beside Eq. 20's terminal bonus, two graded terms paid on a hit (hgg.model.params.Reward):
   # 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2). Eq. 20 pays the same for a 10 m and a
   # 900 m miss and barely shapes the arrival speed; these terms do (docs/training.md, round 3).
   env_kwargs:

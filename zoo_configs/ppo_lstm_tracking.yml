@@ -3,12 +3,12 @@
 # but the reference velocity field is tabulated from that policy's own "Ideal" flight instead
 # of Eqs. 15-18 (docs/tracking.md).
 # Record the profile first, then train:
-#   python -m hgg.tracking --out models/tracking/ideal_profile.npz
+#   python -m hgg.experiments.tracking --out models/tracking/ideal_profile.npz
 #   hgg train --config zoo_configs/ppo_lstm_tracking.yml --seed 1
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 8000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
   normalize: {norm_obs: true, norm_reward: true}
@@ -25,7 +25,7 @@ hgg/HypersonicGlide-v0:
   max_grad_norm: 0.5
   # Table 5: policy 90 -> LSTM 42 -> 20, value 90 -> LSTM 21 -> 5, tanh.
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

@@ -11,8 +11,8 @@ import numpy as np
 from hgg.envs.glide import GlideEnv
 from hgg.envs.vec import GlideVecEnv
 from hgg.envs.wrappers import WRAPPER_FOR
-from hgg.params import Scenario
-from hgg.randomisation import randomisers
+from hgg.model.params import Scenario
+from hgg.model.randomisation import randomisers
 
 __all__ = ["GlideEnv", "GlideVecEnv", "make_env", "ENV_ID"]
 

@@ -9,10 +9,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hgg.params import Scenario
-from hgg.randomisation import Episode, nominal_episode
-from hgg.scenarios import get_scenario
-from hgg.sim import BatchSim, check_actions
+from hgg.model.params import Scenario
+from hgg.model.randomisation import Episode, nominal_episode
+from hgg.model.scenarios import get_scenario
+from hgg.model.sim import BatchSim, check_actions
 
 __all__ = ["GlideEnv"]
 
@@ -84,7 +84,7 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     **Reward** (Eq. 20): ``exp(-|v_err|^2 / (0.1 V)^2) - 0.1 |u_clipped| + 20 * bonus``, where
     the bonus is paid when the episode terminates (not by a constraint violation) with miss
     < 1 km and |altitude error| < 1 km. These are the defaults of
-    :class:`~hgg.params.Reward` (the scenario's ``reward`` section), which can also add
+    :class:`~hgg.model.params.Reward` (the scenario's ``reward`` section), which can also add
     graded terminal terms on a hit, ``speed_bonus * exp(-(V - V_targ)^2 / speed_sigma_mps^2)``,
     ``miss_bonus * exp(-miss^2 / miss_sigma_m^2)`` and
     ``alt_bonus * exp(-h_err^2 / alt_sigma_m^2)`` (not in the paper; weights 0 unless set,
@@ -119,10 +119,10 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     * ``episode_return``, ``episode_steps``.
 
     Args:
-        scenario: name of a scenario in :data:`hgg.scenarios.SCENARIOS` (default "Optim") or a
-            :class:`~hgg.params.Scenario`.
+        scenario: name of a scenario in :data:`hgg.model.scenarios.SCENARIOS` (default "Optim") or a
+            :class:`~hgg.model.params.Scenario`.
         overrides: parameter overrides applied to the scenario, ``{name: value}`` with any
-            field name of :mod:`hgg.params` (e.g. ``{"lift_var": 0.07, "drag_var": 0.07,
+            field name of :mod:`hgg.model.params` (e.g. ``{"lift_var": 0.07, "drag_var": 0.07,
             "lag_s": 2.0}``); unknown names raise an error listing the valid ones.
         enforce_constraints: overrides the scenario's flag: True (training) ends the episode at
             a path-constraint violation; False (testing) only records it. None keeps the

@@ -18,11 +18,11 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from hgg import kernel as kn
-from hgg.params import Scenario
-from hgg.randomisation import nominal_episode, randomisers
-from hgg.scenarios import get_scenario
-from hgg.sim import BatchSim, check_actions
+from hgg.model import kernel as kn
+from hgg.model.params import Scenario
+from hgg.model.randomisation import nominal_episode, randomisers
+from hgg.model.scenarios import get_scenario
+from hgg.model.sim import BatchSim, check_actions
 
 __all__ = ["GlideVecEnv", "ThreadChoice", "free_cores"]
 
@@ -59,7 +59,7 @@ def _run(sim: Any, kernel: Callable[..., Any], actions: np.ndarray) -> None:
 
 
 class ThreadChoice:
-    """Steps a :class:`~hgg.sim.BatchSim` on the threaded kernel only while that is faster.
+    """Steps a :class:`~hgg.model.sim.BatchSim` on the threaded kernel only while that is faster.
 
     Numba's thread pool pays for large batches on idle cores, but a thread that waits for a
     busy core stalls the whole step: with the other core of a 2-core machine busy, the
@@ -175,7 +175,7 @@ class GlideVecEnv(VecEnv):
 
     Args:
         num_envs: number of episodes N.
-        scenario: scenario name or :class:`~hgg.params.Scenario` (default "Optim").
+        scenario: scenario name or :class:`~hgg.model.params.Scenario` (default "Optim").
         overrides: parameter overrides, as for :class:`~hgg.envs.GlideEnv`.
         enforce_constraints: as for :class:`~hgg.envs.GlideEnv`.
         seed: if given, the seed of env 0 (env i gets ``seed + i``) at the first reset.

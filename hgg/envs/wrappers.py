@@ -1,8 +1,8 @@
 """Domain randomisation as Gymnasium wrappers, one per job.
 
 Each wrapper redraws one aspect of the episode at reset, from the env's own seeded generator
-(``self.np_random``), with the sampling function of :mod:`hgg.randomisation` that the batched
-env also uses. Apply them in the order of :func:`hgg.randomisation.randomisers` (as
+(``self.np_random``), with the sampling function of :mod:`hgg.model.randomisation` that the batched
+env also uses. Apply them in the order of :func:`hgg.model.randomisation.randomisers` (as
 :func:`hgg.envs.make_env` does) to get the same episodes as the batched env for the same seed.
 """
 
@@ -13,8 +13,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from hgg import randomisation as rnd
 from hgg.envs.glide import GlideEnv
+from hgg.model import randomisation as rnd
 
 __all__ = [
     "EpisodeRandomiser",

@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from hgg.evaluation.controllers import BENCH_KIND, OBS_DIM, ControllerSpec
 from hgg.evaluation.engine import evaluate
-from hgg.scenarios import TEST_SCENARIOS
+from hgg.evaluation.factory import BENCH_KIND, OBS_DIM, ControllerSpec
+from hgg.model.scenarios import TEST_SCENARIOS
 
 __all__ = ["benchmark", "BenchPolicy"]
 

@@ -11,8 +11,8 @@ import numpy as np
 
 from hgg.envs.vec import GlideVecEnv
 from hgg.evaluation.seeds import episode_seed
-from hgg.params import Scenario
-from hgg.scenarios import scenario_for
+from hgg.model.params import Scenario
+from hgg.model.scenarios import scenario_for
 
 __all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "run_chunk", "single_threaded_torch"]
 
@@ -36,7 +36,7 @@ EPISODE_COLUMNS: tuple[str, ...] = (
 
 ``path_count`` and the ``*_sum``/``*_sumsq`` columns are sums over the episode's guidance
 steps of the heating rate [W/m^2], dynamic pressure [Pa] and load [m/s^2] and of their
-squares, from which :mod:`hgg.tables` pools Table 8's all-time-steps statistics exactly.
+squares, from which :mod:`hgg.results.tables` pools Table 8's all-time-steps statistics exactly.
 ``gain_*`` below 1 mark a failed actuator.
 """
 

@@ -9,11 +9,11 @@ import numpy as np
 import pandas as pd
 
 from hgg.evaluation.chunk import DEFAULT_CHUNK, EPISODE_COLUMNS, run_chunk, single_threaded_torch
-from hgg.evaluation.controllers import ControllerSpec, check_controller
+from hgg.evaluation.factory import ControllerSpec, check_controller
 from hgg.evaluation.seeds import MAX_USER_SEED, SCENARIO_SEED_STRIDE
 from hgg.evaluation.workers import run_processes, run_ray
-from hgg.params import Scenario
-from hgg.scenarios import TEST_SCENARIOS, get_scenario
+from hgg.model.params import Scenario
+from hgg.model.scenarios import TEST_SCENARIOS, get_scenario
 
 __all__ = ["evaluate"]
 

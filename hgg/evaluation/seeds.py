@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import zlib
 
-from hgg.params import Scenario
-from hgg.scenarios import SCENARIOS, get_scenario
+from hgg.model.params import Scenario
+from hgg.model.scenarios import SCENARIOS, get_scenario
 
 __all__ = ["EVAL_SEED_BASE", "SCENARIO_SEED_STRIDE", "MAX_USER_SEED", "SEED_SCHEME",
            "episode_seed", "scenario_index"]
@@ -18,7 +18,7 @@ SCENARIO_SEED_STRIDE = 10_000_000
 MAX_USER_SEED = 2**63 // EVAL_SEED_BASE - 2
 """Largest user seed S whose every episode seed fits the CSV's signed 64-bit ``seed``
 column (``1e9 * (S + 2) - 1 < 2**63``)."""
-SEED_SCHEME = "1e9*(1+seed) + 1e7*index(scenario in hgg.scenarios.SCENARIOS) + episode"
+SEED_SCHEME = "1e9*(1+seed) + 1e7*index(scenario in hgg.model.scenarios.SCENARIOS) + episode"
 """The formula, as recorded in provenance."""
 
 

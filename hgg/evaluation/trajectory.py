@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 
 from hgg.evaluation.chunk import EvalVecEnv, single_threaded_torch
-from hgg.evaluation.controllers import check_controller
+from hgg.evaluation.factory import check_controller
 from hgg.evaluation.seeds import episode_seed
-from hgg.params import Scenario
-from hgg.scenarios import get_scenario
+from hgg.model.params import Scenario
+from hgg.model.scenarios import get_scenario
 
 __all__ = ["TRAJECTORY_OBS", "record_trajectory"]
 

@@ -20,10 +20,10 @@ from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
+from hgg.common.interrupts import signals_deferred
 from hgg.evaluation.chunk import run_chunk
-from hgg.evaluation.controllers import ControllerSpec, check_controller
-from hgg.interrupts import signals_deferred
-from hgg.params import Scenario
+from hgg.evaluation.factory import ControllerSpec, check_controller
+from hgg.model.params import Scenario
 
 __all__ = ["run_processes", "run_ray", "worker_chunk", "worker_init"]
 
@@ -142,7 +142,7 @@ def run_processes(controller: Any, tasks: list[Any], seed: int, workers: int, ba
 
     At most ``IN_FLIGHT_PER_WORKER * workers`` chunks are submitted at a time, so that each
     wait looks at a few futures rather than at thousands; Ctrl-C and SIGTERM are acted on
-    between waits (:func:`hgg.interrupts.signals_deferred`).
+    between waits (:func:`hgg.common.interrupts.signals_deferred`).
     """
     import multiprocessing as mp
 

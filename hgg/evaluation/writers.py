@@ -2,7 +2,7 @@
 
 A results folder (``episodes.csv``, ``trajectory.csv``, tables, ``provenance.json``) is
 built in a temporary sibling and moved into place in one rename
-(:class:`hgg.io_utils.ResultsFolder`): a run that fails or is interrupted leaves the
+(:class:`hgg.common.io_utils.ResultsFolder`): a run that fails or is interrupted leaves the
 previous results as they were, and a rerun replaces the files hgg wrote there before
 (listed in ``provenance.json``), never the user's own.
 """
@@ -17,12 +17,12 @@ from typing import Any
 
 import pandas as pd
 
+from hgg.common.io_utils import ResultsFolder, atomic_path, provenance, write_provenance
 from hgg.evaluation.chunk import DEFAULT_CHUNK
-from hgg.evaluation.controllers import ControllerSpec, controller_provenance
 from hgg.evaluation.engine import evaluate
+from hgg.evaluation.factory import ControllerSpec, controller_provenance
 from hgg.evaluation.seeds import SEED_SCHEME, episode_seed
 from hgg.evaluation.trajectory import record_trajectory
-from hgg.io_utils import ResultsFolder, atomic_path, provenance, write_provenance
 
 __all__ = ["write_csv", "write_episodes", "evaluate_to_dir"]
 
@@ -111,7 +111,7 @@ def _evaluate_into(controller: Any, spec: ControllerSpec | None, scenarios: Sequ
         traj = record_trajectory(controller, flown.get(trajectory, trajectory), 0, seed)
         write_csv(traj, out / "trajectory.csv")
     if tables:
-        from hgg import tables as tb
+        from hgg.results import tables as tb
 
         tb.write_run_tables(df, out, label=label)
     write_provenance(out, provenance(

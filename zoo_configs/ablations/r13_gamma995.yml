@@ -11,7 +11,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 4000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize: {norm_obs: true, norm_reward: true}
   n_steps: 256
   batch_size: 4096
@@ -24,7 +24,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

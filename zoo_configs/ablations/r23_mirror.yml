@@ -1,5 +1,5 @@
 # Round-23 recipe 'r23_mirror': the main recipe r7_speed with one change, the mirror frame
-# (mirror_frame: true, hgg.params.Simulation): tracks whose midpoint lies south of the equator
+# (mirror_frame: true, hgg.model.params.Simulation): tracks whose midpoint lies south of the equator
 # are observed and banked as their mirror image, so the policy is equivariant under the
 # equatorial mirror by construction and only ever sees tracks centred north. The dynamics
 # have that symmetry (tests/test_mirror_frame.py); the learned policies of rounds 1-22 do not.
@@ -11,7 +11,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 4000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize: {norm_obs: true, norm_reward: true}
   n_steps: 256
   batch_size: 4096
@@ -24,7 +24,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

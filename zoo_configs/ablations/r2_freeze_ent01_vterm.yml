@@ -1,5 +1,5 @@
 # Round-2 recipe 'r2_freeze_ent01_vterm': r2_freeze_ent01 plus a terminal speed term in the reward
-# (hgg.params.Reward: 10 exp(-(V - 1500 m/s)^2 / (50 m/s)^2) on a hit; not in the paper's Eq. 20).
+# (hgg.model.params.Reward: 10 exp(-(V - 1500 m/s)^2 / (50 m/s)^2) on a hit; not in the paper's Eq. 20).
 # Round 2 of the recipe study (docs/training.md): the validation conditions gain Val-Range6750,
 # fixed before any round-2 run was flown; checks and recipes are then chosen by the training
 # scenario and those four conditions only. The monitor logs three Table 6 rows and selects nothing.
@@ -9,7 +9,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 3000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize: {norm_obs: true, norm_reward: true}
   n_steps: 256
   batch_size: 4096
@@ -22,7 +22,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

@@ -1,5 +1,5 @@
 # Round-3 recipe 'r3_freeze_grade': r2_freeze_ent01 plus graded terminal terms on a hit, a miss
-# term 10 exp(-(miss / 150 m)^2) and a speed term 5 exp(-(dV / 50 m/s)^2) (hgg.params.Reward;
+# term 10 exp(-(miss / 150 m)^2) and a speed term 5 exp(-(dV / 50 m/s)^2) (hgg.model.params.Reward;
 # not in the paper's Eq. 20). Round 2's speed term alone (weight 10) fixed |V err| and cost the
 # accuracy, since inside the 1 km hit radius Eq. 20 does not grade the miss: here the miss is
 # graded too, and the speed weight halved.
@@ -10,7 +10,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 3000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize: {norm_obs: true, norm_reward: true}
   n_steps: 256
   batch_size: 4096
@@ -23,7 +23,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

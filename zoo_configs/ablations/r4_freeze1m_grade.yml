@@ -1,6 +1,6 @@
 # Round-4 recipe 'r4_freeze1m_grade': round 3's two changes together, the statistics frozen after
 # 1M steps (r3_freeze1m, round 3's choice) and the graded terminal terms of r3_freeze_grade,
-# 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit (hgg.params.Reward; not in Eq. 20).
+# 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit (hgg.model.params.Reward; not in Eq. 20).
 # Round 4 of the recipe study (docs/training.md): same validation conditions and rule as round 2.
 #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r4_freeze1m_grade.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round4 --runs-dir runs/round4
@@ -8,7 +8,7 @@
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 3000000
-  policy: hgg.policies.FusedLstmPolicy
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize: {norm_obs: true, norm_reward: true}
   n_steps: 256
   batch_size: 4096
@@ -21,7 +21,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs: {features_dim: 90}
     share_features_extractor: false
     lstm_hidden_size: 42

@@ -1,0 +1,198 @@
+"""Building controllers by kind, sending them to workers, and refusing ones that do not fit."""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import importlib
+from pathlib import Path
+from typing import Any
+
+from hgg.common.errors import ModelRefusedError, UsageError
+from hgg.common.io_utils import file_digest
+
+__all__ = ["OBS_DIM", "BENCH_KIND", "ControllerSpec", "ModelMismatchError", "build_controller",
+           "check_controller", "check_controller_choice", "load_errors",
+           "controller_provenance"]
+
+OBS_DIM = 9
+"""Observation size of the env (Eq. 19)."""
+BENCH_KIND = "hgg.evaluation.benchmark:BenchPolicy"
+"""The factory behind ``--controller bench``."""
+LQR_MISSIONS = ("lat0", "lat30", "nearest")
+"""Reference names :func:`hgg.baselines.lqr.tracker.make_lqr_controller` takes besides a file."""
+NPC_VARIANTS = ("filters", "no-filters")
+"""``--model`` values of the NPC (:func:`hgg.baselines.npc.make_npc_controller`)."""
+
+
+class ModelMismatchError(ValueError):
+    """The controller was built for a different observation or action layout."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerSpec:
+    """A recipe for a controller that each worker process can follow on its own.
+
+    Attributes:
+        kind: ``"policy"`` (:func:`hgg.learn.policy_io.load_policy`), ``"lqr"``
+            (:func:`hgg.baselines.lqr.tracker.make_lqr_controller`), ``"npc"``
+            (:func:`hgg.baselines.npc.make_npc_controller`, ``path`` its variant) or ``"module:callable"``, a
+            factory called with ``path`` (or no argument when ``path`` is None).
+        path: the model file for a policy, the reference for the LQR, the factory's argument.
+    """
+
+    kind: str = "policy"
+    path: str | None = None
+
+    def build(self) -> Any:
+        """Build the controller (imports its module on demand)."""
+        return build_controller(self.kind, self.path)
+
+
+def build_controller(kind: str = "policy", path: str | None = None) -> Any:
+    """Build a controller by kind; see :class:`ControllerSpec`.
+
+    Raises:
+        ValueError: unknown kind.
+        ImportError: the controller's module is not available.
+    """
+    if kind == "policy":
+        from hgg.learn.policy_io import load_policy
+
+        return load_policy(path)
+    if kind == "lqr":
+        from hgg.baselines.lqr.tracker import make_lqr_controller
+
+        return make_lqr_controller(path)
+    if kind == "npc":
+        from hgg.baselines.npc import make_npc_controller
+
+        return make_npc_controller(path)
+    if ":" in kind:
+        mod_name, _, attr = kind.partition(":")
+        factory = getattr(importlib.import_module(mod_name), attr)
+        return factory() if path is None else factory(path)
+    raise ValueError(f"unknown controller kind {kind!r}; use 'policy', 'lqr', 'npc' or "
+                     "'module:factory'")
+
+
+def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
+    """Check a ``--controller`` / ``--model`` pair without building anything heavy.
+
+    ``bench`` becomes :data:`BENCH_KIND`. A ``module:factory`` is imported (so a typo is
+    caught before any episode), a policy or LQR model file must exist.
+
+    Returns:
+        The spec to build.
+
+    Raises:
+        UsageError: an unknown kind or a factory that cannot be imported.
+        ModelRefusedError: a model path that cannot be the model of that kind.
+    """
+    if kind == "bench":
+        kind = BENCH_KIND
+    if kind == "policy":
+        if path is not None and not Path(path).exists():
+            raise ModelRefusedError(f"{path}: no such policy file or folder")
+        return ControllerSpec(kind, path)
+    if kind == "lqr":
+        if path is not None and path not in LQR_MISSIONS:
+            p = Path(path)
+            if p.is_dir():
+                raise ModelRefusedError(
+                    f"{path} is a folder (a policy?); the LQR takes a reference .npz written "
+                    f"by `hgg reference` or one of {', '.join(LQR_MISSIONS)}")
+            if not p.is_file():
+                raise ModelRefusedError(
+                    f"{path}: no such LQR reference; give a reference .npz written by "
+                    f"`hgg reference` or one of {', '.join(LQR_MISSIONS)}")
+        return ControllerSpec(kind, path)
+    if kind == "npc":
+        if path is not None and path not in NPC_VARIANTS:
+            raise ModelRefusedError(f"--model {path}: the NPC takes no model file; give one of "
+                                    f"{', '.join(NPC_VARIANTS)} or nothing")
+        return ControllerSpec(kind, path)
+    mod_name, sep, attr = kind.partition(":")
+    if not sep or not mod_name or not attr:
+        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, bench, npc or "
+                         "module:factory")
+    try:
+        module = importlib.import_module(mod_name)
+    except ImportError as exc:
+        raise UsageError(f"controller {kind!r}: cannot import module {mod_name!r} ({exc})"
+                         ) from exc
+    if not callable(getattr(module, attr, None)):
+        raise UsageError(f"controller {kind!r}: module {mod_name!r} has no callable {attr!r}")
+    return ControllerSpec(kind, path)
+
+
+def check_controller(controller: Any) -> None:
+    """Refuse a controller whose declared observation or action size differs from the env's.
+
+    A controller may declare ``obs_dim`` and ``act_dim``; a learned policy loader should
+    also refuse a mismatched normalisation itself. Controllers that declare nothing pass.
+
+    Raises:
+        ModelMismatchError: with both sizes in the message.
+        TypeError: the object lacks ``reset`` or ``act``.
+    """
+    for member in ("reset", "act"):
+        if not callable(getattr(controller, member, None)):
+            raise TypeError(f"{controller!r} is not a Controller: it has no {member}() method")
+    obs_dim = getattr(controller, "obs_dim", None)
+    # the env gives 9 elements, 12 with the rotation inputs a policy may carry in its
+    # observation settings (hgg.model.scenarios.scenario_for sets them in what it flies)
+    from hgg.model.params import ParameterError, observation_size_of
+
+    try:
+        want = observation_size_of(getattr(controller, "observation", None) or {})
+    except (ParameterError, TypeError):
+        want = OBS_DIM
+    if obs_dim is not None and int(obs_dim) != want:
+        raise ModelMismatchError(
+            f"controller {getattr(controller, 'name', controller)!r} expects observations of "
+            f"size {obs_dim}, but the glide env produces {want} (Eq. 19: v_err[3], d, V, "
+            "psi_err, h_err, alpha, sigma"
+            + (", and the Earth's rotation" if want > OBS_DIM else "")
+            + "); it was trained for a different env, refusing to evaluate it"
+        )
+    act_dim = getattr(controller, "act_dim", None)
+    if act_dim is not None and int(act_dim) != 2:
+        raise ModelMismatchError(
+            f"controller {getattr(controller, 'name', controller)!r} outputs {act_dim} "
+            "actions, the glide env takes 2 (bank rate, AoA rate); refusing to evaluate it"
+        )
+
+
+def load_errors() -> tuple[type[BaseException], ...]:
+    """Exceptions that mean "this model does not fit the env or cannot be loaded"."""
+    errs: list[type[BaseException]] = [ModelMismatchError, ModelRefusedError]
+    with contextlib.suppress(ImportError):
+        from hgg.learn.policy_io import PolicyLoadError
+
+        errs.append(PolicyLoadError)
+    return tuple(errs)
+
+
+def controller_provenance(controller: Any, spec: ControllerSpec | None) -> dict[str, Any]:
+    """What identifies a controller: kind, name, model path and its SHA-256."""
+    path = getattr(controller, "path", None) or getattr(controller, "model_path", None) \
+        or (spec.path if spec else None)
+    if path is None and spec is not None and spec.kind == "policy":
+        with contextlib.suppress(ImportError, AttributeError):
+            from hgg.learn.policy_io import SHIPPED_MODEL_DIR
+
+            path = SHIPPED_MODEL_DIR
+    if spec is not None and spec.kind == "lqr" and not (path and Path(path).exists()):
+        with contextlib.suppress(Exception):  # the LQR's reference cache file
+            from hgg.baselines.lqr.reference import reference_path
+
+            path = reference_path(str(path or "lat0"))
+    return {
+        "controller_kind": spec.kind if spec else type(controller).__name__,
+        "controller_name": getattr(controller, "name", None),
+        "model_path": str(path) if path else None,
+        "model_sha256": file_digest(path) if path else None,
+        # the observation settings set in every scenario flown (hgg.model.scenarios.scenario_for)
+        "observation": dict(getattr(controller, "observation", None) or {}),
+    }

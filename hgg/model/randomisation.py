@@ -1,0 +1,298 @@
+"""Per-episode sampling: the mission and each domain randomisation, defined once.
+
+An :class:`Episode` holds everything that is fixed for one flight. :func:`nominal_episode`
+builds it from a scenario without any random draw (the centre of every range of Table 1);
+each ``sample_*`` function then redraws one aspect from a NumPy generator. The Gymnasium
+wrappers of :mod:`hgg.envs.wrappers` and the batched env both call these same functions, in the
+order of :func:`randomisers`, so one seed gives one episode whichever env runs it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from hgg.core.geometry import reference_heading, target_longitude
+from hgg.model.kernel import max_guidance_steps
+from hgg.model.params import ParameterError, Scenario, observation_size
+
+__all__ = [
+    "Episode",
+    "nominal_episode",
+    "sample_initial_conditions",
+    "sample_aero_density",
+    "sample_mass_area",
+    "sample_actuator_failure",
+    "sample_actuator_noise",
+    "sample_sensor_noise",
+    "sample_divert",
+    "sample_sensor_bias",
+    "randomisers",
+    "Randomiser",
+]
+
+D2R = math.pi / 180.0
+
+
+@dataclass(frozen=True, eq=False)
+class Episode:
+    """Everything fixed for one flight (SI units, radians).
+
+    Attributes:
+        state0: initial (R, theta, phi, V, gamma, psi, alpha, sigma).
+        target_lon, target_lat: target ground point [rad].
+        divert_lon, divert_lat: target after the divert [rad].
+        divert_time_s: flight time of the divert; ``inf`` for none [s].
+        v_init: initial speed used by the reference speed profile, Eq. 18a [m/s].
+        mass_kg, area_m2: vehicle mass [kg] and reference area [m^2] this episode.
+        lift_scale, drag_scale, density_scale: model factors (1 + variation) [-].
+        gain_bank, gain_aoa: actuator gains, (1 + failure bias) for a failed actuator, else 1.
+        act_noise: (steps, 2) bank and AoA rate noise per guidance step [rad/s], or None.
+        obs_noise: (steps, n_obs) sensor scale-factor error per guidance step [-], or None; each
+            observation element is multiplied by (1 + obs_noise[k]) at guidance step k. A
+            per-episode bias (:func:`sample_sensor_bias`) is folded in here too.
+    """
+
+    state0: tuple[float, ...]
+    target_lon: float
+    target_lat: float
+    divert_lon: float
+    divert_lat: float
+    divert_time_s: float
+    v_init: float
+    mass_kg: float
+    area_m2: float
+    lift_scale: float = 1.0
+    drag_scale: float = 1.0
+    density_scale: float = 1.0
+    gain_bank: float = 1.0
+    gain_aoa: float = 1.0
+    act_noise: np.ndarray | None = None
+    obs_noise: np.ndarray | None = None
+
+    def replace(self, **kw: object) -> Episode:
+        """A copy with fields replaced (names checked; no other validation).
+
+        Called several times per reset, so it copies the instance dict directly rather than
+        going through ``dataclasses.replace`` (about ten times slower).
+        """
+        unknown = kw.keys() - self.__dict__.keys()
+        if unknown:
+            raise TypeError(f"Episode has no field(s) {sorted(unknown)}")
+        new = object.__new__(Episode)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(kw)
+        return new
+
+
+def _mid(r: tuple[float, float]) -> float:
+    return 0.5 * (r[0] + r[1])
+
+
+def _place(
+    s: Scenario, alt: float, speed: float, lon_deg: float, lat_deg: float, fpa_deg: float,
+    herr_deg: float, tlat_deg: float, range_m: float,
+) -> dict[str, object]:
+    """Initial state and target for given initial conditions (Tables 1 and 2)."""
+    re = s.earth.radius_m
+    lon, lat, tlat = lon_deg * D2R, lat_deg * D2R, tlat_deg * D2R
+    tlon = float(target_longitude(lon, lat, tlat, range_m, re))
+    if not math.isfinite(tlon):
+        raise ParameterError(
+            f"no target at range {range_m:.0f} m from latitude {lat_deg:.3f} deg "
+            f"lies at latitude {tlat_deg:.3f} deg; narrow Mission.lat_init_deg or "
+            "Mission.target_lat_deg, or shorten Mission.range_m"
+        )
+    psi = float(reference_heading(lon, lat, tlon, tlat)) + herr_deg * D2R
+    alpha = s.vehicle.aoa_hold_deg * D2R
+    state0 = (re + alt, lon, lat, speed, fpa_deg * D2R, psi, alpha, 0.0)
+    return dict(
+        state0=state0, target_lon=tlon, target_lat=tlat, divert_lon=tlon, divert_lat=tlat,
+        v_init=speed,
+    )
+
+
+def nominal_episode(s: Scenario) -> Episode:
+    """The episode at the centre of every mission range, nominal model, no noise.
+
+    No random draw: the base env starts here and each randomiser then changes one aspect.
+    Initial bank angle is 0 and the initial angle of attack is the hold value (40 deg).
+    """
+    m = s.mission
+    placed = _place(
+        s, _mid(m.alt_init_m), _mid(m.speed_init_mps), _mid(m.lon_init_deg),
+        _mid(m.lat_init_deg), _mid(m.fpa_init_deg), _mid(m.heading_err_init_deg),
+        _mid(m.target_lat_deg), m.range_m + _mid(m.range_spread_m),
+    )
+    return Episode(
+        divert_time_s=math.inf, mass_kg=s.vehicle.mass_kg, area_m2=s.vehicle.area_m2,
+        **placed,  # type: ignore[arg-type]
+    )
+
+
+def _u(rng: np.random.Generator, r: tuple[float, float]) -> float:
+    return float(rng.uniform(r[0], r[1]))
+
+
+def _pm(rng: np.random.Generator, v: float) -> float:
+    """1 + U(-v, v), the multiplicative variation of Table 4."""
+    return 1.0 + float(rng.uniform(-v, v))
+
+
+def sample_initial_conditions(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """ICV: draw the initial state and target latitude uniformly from the mission ranges.
+
+    Draw order: altitude, speed, longitude, latitude, flight-path angle, heading error,
+    target latitude. The target longitude is then solved for the mission range and the
+    heading set along the great circle plus the heading error.
+
+    A target latitude more than the mission range (as an arc) away from the start latitude
+    has no point at that range; the target latitude is therefore drawn from the part of its
+    range within reach, ``[lat0 - c, lat0 + c]`` with c = range / R_E. For the paper's
+    8000 km missions (c = 71.9 deg, latitudes within +-30 deg) that is the whole range; for
+    "Short" (6500 km, c = 58.4 deg) it trims targets a start at 30 deg north cannot reach.
+
+    With a range spread (``Mission.range_spread_m`` other than (0, 0)) the range is drawn
+    first, ``range_m + U(spread)``; without one nothing is drawn for it, so the paper's
+    scenarios keep their draws.
+    """
+    m = s.mission
+    rng_m = m.range_m
+    if m.range_spread_m[0] != m.range_spread_m[1]:
+        rng_m += _u(rng, m.range_spread_m)
+    elif m.range_spread_m[0] != 0.0:
+        rng_m += m.range_spread_m[0]
+    alt, speed = _u(rng, m.alt_init_m), _u(rng, m.speed_init_mps)
+    lon, lat = _u(rng, m.lon_init_deg), _u(rng, m.lat_init_deg)
+    fpa, herr = _u(rng, m.fpa_init_deg), _u(rng, m.heading_err_init_deg)
+    reach = math.degrees(rng_m / s.earth.radius_m) - 1e-6
+    lo = max(m.target_lat_deg[0], lat - reach)
+    hi = min(m.target_lat_deg[1], lat + reach)
+    if lo > hi:
+        raise ParameterError(
+            f"no target latitude in Mission.target_lat_deg = {m.target_lat_deg} lies within "
+            f"{rng_m:.0f} m of the start latitude {lat:.3f} deg"
+        )
+    tlat = _u(rng, (lo, hi))
+    return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat, rng_m))
+
+
+def sample_aero_density(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Table 4: lift, drag and density factors 1 + U(-v, v), drawn in that order."""
+    r = s.randomisation
+    return ep.replace(
+        lift_scale=_pm(rng, r.lift_var),
+        drag_scale=_pm(rng, r.drag_var),
+        density_scale=_pm(rng, r.density_var),
+    )
+
+
+def sample_mass_area(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """MV/SV: mass and reference area factors 1 + U(-v, v), drawn in that order."""
+    r = s.randomisation
+    return ep.replace(
+        mass_kg=s.vehicle.mass_kg * _pm(rng, r.mass_var),
+        area_m2=s.vehicle.area_m2 * _pm(rng, r.area_var),
+    )
+
+
+def sample_actuator_failure(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Eq. 4 failure: per actuator (bank, then AoA) a failure flag and a bias, per episode.
+
+    Each actuator draws U(0, 1) < p_fail and a bias b ~ U(eps_ctrl); a failed actuator
+    delivers (1 + b) times its command for the whole episode.
+    """
+    a = s.actuator
+    gains = []
+    for _ in range(2):
+        failed = float(rng.uniform()) < a.fail_prob
+        bias = float(rng.uniform(a.fail_bias[0], a.fail_bias[1]))
+        gains.append(1.0 + bias if failed else 1.0)
+    return ep.replace(gain_bank=gains[0], gain_aoa=gains[1])
+
+
+def sample_actuator_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Eq. 4 noise: N(0, sigma_ctrl) on each commanded rate, a fresh draw every guidance step.
+
+    The whole episode's sequence is drawn at reset (one vectorised call), shape (steps, 2).
+    """
+    sd = s.actuator.noise_sd_deg_s * D2R
+    return ep.replace(act_noise=rng.normal(0.0, sd, size=(max_guidance_steps(s), 2)))
+
+
+def sample_sensor_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Sec. II.C sensor scale factor: o_hat = o (1 + U(-eps, eps, n_obs)), fresh every step
+    (n_obs = 9, or 12 with rotation inputs: :func:`hgg.model.params.observation_size`)."""
+    e = s.randomisation.obs_noise
+    return ep.replace(obs_noise=rng.uniform(-e, e, size=(max_guidance_steps(s),
+                                                         observation_size(s))))
+
+
+def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Table 6 divert: at ``divert_time_s`` the target moves by U(-D, D) deg in lon, then lat."""
+    r = s.randomisation
+    dlon = float(rng.uniform(-r.divert_deg, r.divert_deg)) * D2R
+    dlat = float(rng.uniform(-r.divert_deg, r.divert_deg)) * D2R
+    return ep.replace(
+        divert_lon=ep.target_lon + dlon,
+        divert_lat=ep.target_lat + dlat,
+        divert_time_s=r.divert_time_s,
+    )
+
+
+def sample_sensor_bias(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """Per-episode sensor scale-factor bias: o_hat = o (1 + b), b ~ U(-b_max, b_max, n_obs) drawn
+    once, held for the whole flight.
+
+    The bias is folded into the per-step factors the kernel already applies, as
+    (1 + b)(1 + e_k) - 1, so the kernel needs no new input and flights without a bias are
+    untouched. It is applied last in :func:`randomisers` so that enabling it leaves every
+    other draw of an episode as it was.
+    """
+    b_max = s.randomisation.obs_bias
+    n_obs = observation_size(s)
+    bias = rng.uniform(-b_max, b_max, size=n_obs)
+    steps = max_guidance_steps(s)
+    noise = np.zeros((steps, n_obs)) if ep.obs_noise is None else ep.obs_noise
+    return ep.replace(obs_noise=(1.0 + bias) * (1.0 + noise) - 1.0)
+
+
+Randomiser = Callable[[np.random.Generator, Scenario, Episode], Episode]
+
+
+def randomisers(s: Scenario) -> list[Randomiser]:
+    """The randomisers a scenario switches on, in the canonical order both envs apply them."""
+    m, r, a = s.mission, s.randomisation, s.actuator
+    out: list[Randomiser] = []
+    ranges = (
+        m.alt_init_m, m.speed_init_mps, m.lon_init_deg, m.lat_init_deg, m.fpa_init_deg,
+        m.heading_err_init_deg, m.target_lat_deg, m.range_spread_m,
+    )
+    if any(lo != hi for lo, hi in ranges):
+        out.append(sample_initial_conditions)
+    if r.lift_var > 0 or r.drag_var > 0 or r.density_var > 0:
+        out.append(sample_aero_density)
+    if r.mass_var > 0 or r.area_var > 0:
+        out.append(sample_mass_area)
+    if a.fail_prob > 0:
+        out.append(sample_actuator_failure)
+    if a.noise_sd_deg_s > 0:
+        out.append(sample_actuator_noise)
+    if r.obs_noise > 0:
+        out.append(sample_sensor_noise)
+    if r.divert_deg > 0:
+        out.append(sample_divert)
+    if r.obs_bias > 0:  # last: a new randomiser must not move the draws of the others
+        out.append(sample_sensor_bias)
+    return out
+
+
+def sample_episode(rng: np.random.Generator, s: Scenario) -> Episode:
+    """Nominal episode, then every active randomiser in canonical order."""
+    ep = nominal_episode(s)
+    for f in randomisers(s):
+        ep = f(rng, s, ep)
+    return ep
