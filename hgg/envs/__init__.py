@@ -8,6 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from hgg import ENV_ID
 from hgg.envs.glide import GlideEnv
 from hgg.envs.vec import GlideVecEnv
 from hgg.envs.wrappers import WRAPPER_FOR
@@ -15,9 +16,6 @@ from hgg.model.params import Scenario
 from hgg.model.randomisation import randomisers
 
 __all__ = ["GlideEnv", "GlideVecEnv", "make_env", "ENV_ID"]
-
-ENV_ID = "hgg/HypersonicGlide-v0"
-
 
 def make_env(
     scenario: str | Scenario = "Optim",

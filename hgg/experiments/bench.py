@@ -44,9 +44,9 @@ def bench_gym(steps: int = 400, repeats: int = 5) -> float:
     """Best env-steps/s of the Gymnasium env made by ``gymnasium.make`` on "Optim"."""
     import gymnasium as gym
 
-    import hgg  # noqa: F401  (registers the env)
+    import hgg  # registers the env
 
-    env = gym.make("hgg/HypersonicGlide-v0", scenario="Optim")
+    env = gym.make(hgg.ENV_ID, scenario="Optim")
     acts = _policy_actions(1, steps)[:, 0]
     env.reset(seed=0)
     best = 0.0
