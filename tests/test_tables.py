@@ -11,7 +11,7 @@ import pytest
 from hgg.cli import main as cli_main
 from hgg.common.io_utils import atomic_path, atomic_write_text
 from hgg.evaluation import EPISODE_COLUMNS
-from hgg.results import paper, tables
+from hgg.results import page, paper, summary, tables
 
 
 def synthetic_episodes(scenarios, n, seed=0, steps=None):
@@ -58,7 +58,7 @@ def test_accuracy_statistics_known_values():
         "success": [True, True, False, True, True, True],
         "violation": [False, False, False, True, False, False],
     })
-    acc = tables.accuracy_stats(df)
+    acc = summary.accuracy_stats(df)
     assert list(acc.index) == ["B", "A"]  # order of first appearance
     b = acc.loc["B"]
     assert b.miss_mean == 25 and b.miss_max == 40
@@ -73,7 +73,7 @@ def test_accuracy_statistics_known_values():
 
 def test_constraint_statistics_pool_all_time_steps():
     df, raw = synthetic_episodes(["Optim", "PV=10"], 7, seed=3)
-    con = tables.constraint_stats(df, "Optim")
+    con = summary.constraint_stats(df, "Optim")
     assert list(con.index) == ["heating", "load", "dyn_pressure"]
     for c, scale in (("heating", 1e-3), ("load", 1.0), ("dyn_pressure", 1.0)):
         allv = np.concatenate(raw["Optim"][c]) * scale
@@ -88,7 +88,7 @@ def test_constraint_statistics_pool_all_time_steps():
     assert con.at["heating", "over_limit_pct"] == pytest.approx(
         100 * df[df.scenario == "Optim"].viol_heating.mean())
     with pytest.raises(ValueError, match="no episodes"):
-        tables.constraint_stats(df, "Ideal")
+        summary.constraint_stats(df, "Ideal")
 
 
 def test_compare_and_shortfalls():
@@ -96,11 +96,11 @@ def test_compare_and_shortfalls():
     ours.loc["PV=10", "success_pct"] = 97.5
     ours.loc["Optim", "miss_mean"] = 40.0  # better than the paper
     ours.loc["Extra"] = ours.loc["Optim"]
-    cmp = tables.compare({"hgg": ours, "paper": paper.accuracy_frame(paper.TABLE7)},
+    cmp = summary.compare({"hgg": ours, "paper": paper.accuracy_frame(paper.TABLE7)},
                          order=list(ours.index))
     assert cmp.index.tolist() == [("Optim", "hgg"), ("Optim", "paper"), ("PV=10", "hgg"),
                                   ("PV=10", "paper"), ("Extra", "hgg")]
-    sf = tables.shortfalls(ours, paper.accuracy_frame(paper.TABLE7))
+    sf = summary.shortfalls(ours, paper.accuracy_frame(paper.TABLE7))
     assert sf[["scenario", "metric"]].values.tolist() == [["PV=10", "success_pct"]]
     assert sf.difference.iloc[0] == pytest.approx(97.5 - 99.9)
 
@@ -127,7 +127,7 @@ def test_writers_markdown_csv_latex(tmp_path):
     assert len(counts) == 1
     assert any("MV/SV=10%" in line and "hgg" in line for line in md)
     csv = pd.read_csv(tmp_path / "table7.csv")
-    ours = tables.accuracy_stats(df)
+    ours = summary.accuracy_stats(df)
     got = csv[(csv.scenario == "Optim") & (csv.source == "hgg")].iloc[0]
     assert got.miss_mean == pytest.approx(ours.at["Optim", "miss_mean"], rel=1e-12)
     paper_row = csv[(csv.scenario == "Optim") & (csv.source == "paper")].iloc[0]
@@ -188,7 +188,7 @@ def test_accuracy_intervals_and_cep():
     df, _ = synthetic_episodes(["Optim"], 40, seed=5)
     df.loc[:9, "success"] = False  # 30 of 40
     df.loc[:3, "violation"] = True
-    acc = tables.accuracy_stats(df).loc["Optim"]
+    acc = summary.accuracy_stats(df).loc["Optim"]
     k_s, k_v = int(df.success.sum()), int(df.violation.sum())
     assert (acc.success_lo95, acc.success_hi95) == pytest.approx(wilson(k_s, 40))
     assert (acc.violation_lo95, acc.violation_hi95) == pytest.approx(wilson(k_v, 40))
@@ -199,7 +199,7 @@ def test_accuracy_intervals_and_cep():
     assert acc.cep90_m == pytest.approx(np.quantile(r, 0.9))
     # an older frame without the North-East offsets: CEP from the miss distance
     old = df.drop(columns=["miss_north_m", "miss_east_m"])
-    assert tables.accuracy_stats(old).loc["Optim"].cep50_m == pytest.approx(df.miss_m.median())
+    assert summary.accuracy_stats(old).loc["Optim"].cep50_m == pytest.approx(df.miss_m.median())
 
 
 def test_shortfall_only_where_the_paper_lies_outside_our_interval():
@@ -208,13 +208,13 @@ def test_shortfall_only_where_the_paper_lies_outside_our_interval():
     ours["success_lo95"], ours["success_hi95"] = [98.95, 99.92], [99.43, 100.0]
     ours["miss_mean_lo95"], ours["miss_mean_hi95"] = [60.0, 46.0], [80.0, 49.0]
     ours.loc["PV=10", "miss_mean"], ours.loc["Optim", "miss_mean"] = 70.0, 47.5
-    sf = tables.shortfalls(ours, paper.accuracy_frame(paper.TABLE7),
+    sf = summary.shortfalls(ours, paper.accuracy_frame(paper.TABLE7),
                            columns=("success_pct", "miss_mean"))
     # PV=10: paper 99.90 % above our [98.95, 99.43]: a gap; its miss 74 lies inside [60, 80]
     # Optim: 47.5 m vs 47 would be "worse" as printed, but 47 lies inside [46, 49]
     assert sf[["scenario", "metric"]].values.tolist() == [["PV=10", "success_pct"]]
     assert sf.ours_hi95.iloc[0] == 99.43
-    lines = tables._shortfall_lines(sf)
+    lines = page._shortfall_lines(sf)
     assert "99.22 [98.95, 99.43] vs 99.90" in lines[0]
 
 
@@ -225,9 +225,10 @@ def test_tables_print_n_intervals_and_cep(tmp_path):
     for head in ("| n", "Success 95 % CI", "Violation 95 % CI", "CEP50 (m)", "CEP90 (m)",
                  "Alt err μ signed (m)", "V err μ signed (m/s)"):
         assert head in md, head
-    acc = tables.accuracy_stats(df)
+    acc = summary.accuracy_stats(df)
     lo, hi = acc.at["Optim", "success_lo95"], acc.at["Optim", "success_hi95"]
     assert f"[{lo:.2f}, {hi:.2f}]" in md
     csv = pd.read_csv(tmp_path / "table7.csv")
     assert {"success_lo95", "success_hi95", "cep90_m", "episodes"} <= set(csv.columns)
     assert "CEP" in (tmp_path / "table7.tex").read_text()
+

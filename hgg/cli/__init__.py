@@ -41,8 +41,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("hgg.experiments.sweep", "robustness curves: success and CEP against one parameter"),
     "study": ("hgg.experiments.study", "train a recipe on several seeds, choose honestly, test every row"),
     "reference": ("hgg.experiments.reference", "solve the optimal reference trajectories"),
-    "figures": ("hgg.results.figures", "regenerate figures from saved results"),
-    "tables": ("hgg.results.tables", "regenerate tables and the results page from saved results"),
+    "figures": ("hgg.cli.figures", "regenerate figures from saved results"),
+    "tables": ("hgg.cli.tables", "regenerate tables and the results page from saved results"),
 }
 
 

@@ -62,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--logdir {args.logdir}: no such file or folder (a learning-curve "
                          "CSV or a TensorBoard run; 'none' skips Figs. 4-5)")
     from hgg.experiments import eval_lqr as evaluate_lqr
-    from hgg.results import figures, tables
+    from hgg.results import figures
+    from hgg.results import page as tables  # build_tables, render_page, _md, ACC_MD
 
     spec = check_controller_choice("policy", args.model)
     lqr_spec = None

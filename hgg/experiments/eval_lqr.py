@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     if pol_ctrl is not None:
         evaluate_to_dir(pol_ctrl, pol_spec, list(LQR_SCENARIOS), args.episodes, args.seed,
                         out / "policy_e", trajectory=None, label="policy", **kw)
-    from hgg.results import tables
+    from hgg.results import page as tables  # build_tables, render_page, _md, ACC_MD
 
     got = tables.build_tables(out)
     print(tables._md(got["table10"], tables.ACC_MD, ("Case", "Source")))

@@ -187,7 +187,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
     from hgg import evaluation as ev
     from hgg.common.io_utils import atomic_path
     from hgg.model.scenarios import TEST_SCENARIOS, VALIDATION_SCENARIOS
-    from hgg.results.tables import accuracy_stats
+    from hgg.results.summary import accuracy_stats
 
     jdir = job_dir(runs_dir, job)
     jdir.mkdir(parents=True, exist_ok=True)

@@ -11,14 +11,14 @@
   track.
 * Fig. 8: heating rate, dynamic pressure and load against time, with their limits.
 
-``hgg figures --results results`` redraws them from ``results/policy/episodes.csv`` and
-``results/policy/trajectory.csv`` (and the same under ``results/lqr``) without flying any
-episode; ``--logdir`` names the TensorBoard run (default: the newest under ``runs/``).
+``hgg figures --results results`` (:mod:`hgg.cli.figures`) redraws them from
+``results/policy/episodes.csv`` and ``results/policy/trajectory.csv`` (and the same under
+``results/lqr``) without flying any episode; ``--logdir`` names the TensorBoard run
+(default: the newest under ``runs/``).
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import re
@@ -42,8 +42,6 @@ __all__ = [
     "read_scalars",
     "find_event_dirs",
     "make_figures",
-    "add_arguments",
-    "run",
 ]
 
 R2D = 180.0 / math.pi
@@ -474,32 +472,3 @@ def make_figures(results_dir: str | os.PathLike[str], out_dir: str | os.PathLike
     else:
         note(f"no TensorBoard event files under {logdir or 'runs'}, skipping Figs. 4-5")
     return written
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``hgg figures``."""
-    p.add_argument("--results", default="results", help="results folder")
-    p.add_argument("--out", default=None, help="figure folder (default RESULTS/figures)")
-    p.add_argument("--logdir", default=None,
-                   help="TensorBoard run (or folder of runs) for Figs. 4-5 (default runs/); "
-                        "'none' skips them")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``hgg figures``."""
-    from hgg.cli import args as checks
-    from hgg.common.errors import UsageError
-
-    checks.input_folder("--results", args.results, "run `hgg eval-all` to make one")
-    if args.out is not None:
-        checks.output_folder("--out", args.out)
-    curves = not (args.logdir is not None and args.logdir.lower() == "none")
-    if curves and args.logdir is not None and not Path(args.logdir).exists():
-        raise UsageError(f"--logdir {args.logdir}: no such file or folder ('none' skips "
-                         "Figs. 4-5)")
-    written = make_figures(args.results, args.out, args.logdir if curves else None,
-                           learning_curves=curves)
-    for p in written:
-        if p.suffix == ".png":
-            print(f"wrote {p} (+ .pdf)")
-    return 0 if written else 1

@@ -7,8 +7,8 @@ heating rate in kW/m^2 (the paper's column says "KW/s"; the limit, 3000, is Eq. 
 The accuracy tables' altitude-error column is headed "|Alt Err|", but some of its means are
 far below their standard deviations (Short: mean 10 m, sd 105 m, max 763 m), which is
 impossible for a magnitude with that spread unless almost all of it sits near zero; the
-paper may have averaged signed errors. :mod:`hgg.results.tables` reports magnitudes as the header
-says and also gives the signed means in the CSV.
+paper may have averaged signed errors. :mod:`hgg.results.summary` reports magnitudes as the
+header says and also gives the signed means in the CSV.
 """
 
 from __future__ import annotations
