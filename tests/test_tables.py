@@ -232,3 +232,96 @@ def test_tables_print_n_intervals_and_cep(tmp_path):
     assert {"success_lo95", "success_hi95", "cep90_m", "episodes"} <= set(csv.columns)
     assert "CEP" in (tmp_path / "table7.tex").read_text()
 
+
+def _page_tables(text, heading):
+    """The Markdown tables of one ``## heading`` section: (header cells, rows, in details)."""
+    section = text.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
+    found, inside, current = [], False, None
+    for line in section.splitlines():
+        if line.startswith("<details>"):
+            inside = True
+        elif line.startswith("</details>"):
+            inside = False
+        if line.startswith("|") and not line.startswith("|:"):
+            cells = [c.strip() for c in line.replace("\\|", "¦").strip("|").split("|")]
+            if current is None:
+                current = (cells, [], inside)
+                found.append(current)
+            else:
+                current[1].append(cells)
+        elif not line.startswith("|"):
+            current = None
+    return found
+
+
+def test_page_leads_with_the_papers_columns_and_details_hold_the_rest(tmp_path):
+    from hgg.results.display import ACC_MD, CON_MD, display_columns
+
+    pol, _ = synthetic_episodes(["Optim", "PV=10", "Extra"], 4, seed=7)
+    npc, _ = synthetic_episodes(["Optim"], 3, seed=8)
+    lqr, _ = synthetic_episodes(["Ideal-E", "Optim-E"], 3, seed=9)
+    res = tmp_path / "res"
+    for label, df in (("policy", pol), ("npc", npc), ("lqr", lqr)):
+        (res / label).mkdir(parents=True)
+        df.to_csv(res / label / "episodes.csv", index=False)
+    text = page.render_page(res, tmp_path / "results.md").read_text()
+
+    def head(c):
+        return ACC_MD[c].replace("\\|", "¦")
+
+    lead = ["Case", "Source", *[head(c) for c in paper.ACCURACY_COLUMNS], "n",
+            "Success 95 % CI"]
+    rest = ["Case", "Source", "Violation 95 % CI", "CEP50 (m)", "CEP90 (m)",
+            "Alt err μ signed (m)", "V err μ signed (m/s)"]
+    for heading in ("Table 7", "Table 10"):
+        (h1, rows1, in1), (h2, rows2, in2) = _page_tables(text, heading)[:2]
+        assert (h1, in1) == (lead, False), heading
+        assert (h2, in2) == (rest, True), heading
+        assert any(r[1].startswith("paper") for r in rows1)
+        # the paper's rows have none of the further columns: they stay out of the details
+        assert rows2 and not any(r[1].startswith("paper") for r in rows2)
+        assert rows2[0][1] in ("hgg", "hgg LQR")
+    # every column of the CSV table is on the page, in the table or in its details block
+    csv = pd.read_csv(res / "tables" / "table7.csv")
+    shown = {head(c) for c in display_columns(list(csv.columns[2:]))}
+    assert shown == set(lead[2:]) | set(rest[2:])
+    assert "hgg NPC" in {r[1] for r in _page_tables(text, "Table 7")[1][1]}
+    # the policy's scenarios without a paper row: the same split, no Source column
+    other = _page_tables(text, "Table 7")[2:]
+    assert [t[0][0] for t in other] == ["Case", "Case"] and other[0][1][0][0] == "Extra"
+    assert other[0][0] == ["Case", *lead[2:]] and other[1][2]
+    # constraint tables: the paper's columns and n; the per-episode peaks in details
+    for heading in ("Table 8", "Table 11"):
+        (h1, _, in1), (h2, _, in2) = _page_tables(text, heading)
+        assert (h1, in1) == (["Constraint", "Source", "μ", "σ", "Max", "Limit", "n"], False)
+        assert in2 and h2[:4] == ["Constraint", CON_MD["peak_mean"], CON_MD["peak_sd"],
+                                  CON_MD["peak_max"]]
+    assert text.count("<details>") == text.count("</details>") == 5
+
+
+def test_page_layout_leaves_the_table_files_whole(tmp_path):
+    """Only the page is split: the tables' own files keep every column."""
+    pol, _ = synthetic_episodes(["Optim"], 3)
+    (tmp_path / "policy").mkdir()
+    pol.to_csv(tmp_path / "policy" / "episodes.csv", index=False)
+    page.render_page(tmp_path, tmp_path / "results.md")
+    csv = pd.read_csv(tmp_path / "tables" / "table7.csv")
+    assert list(csv.columns) == ["scenario", "source", *tables.ACC_COLUMNS]
+    md = (tmp_path / "tables" / "table7.md").read_text()
+    assert "CEP50 (m)" in md and "Violation 95 % CI" in md and "<details>" not in md
+
+
+def test_results_code_imports_no_command_line_nor_higher_layer():
+    import ast
+    from pathlib import Path
+
+    import hgg.results
+
+    banned = ("hgg.cli", "hgg.envs", "hgg.learn", "hgg.evaluation", "hgg.baselines",
+              "hgg.experiments", "callbacks")
+    for f in sorted(Path(hgg.results.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            for n in names:
+                assert not n.startswith(banned), f"{f.name} imports {n}"
