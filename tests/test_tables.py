@@ -11,7 +11,7 @@ import pytest
 from hgg.cli import main as cli_main
 from hgg.common.io_utils import atomic_path, atomic_write_text
 from hgg.evaluation import EPISODE_COLUMNS
-from hgg.results import paper, tables
+from hgg.results import page, paper, summary, tables
 
 
 def synthetic_episodes(scenarios, n, seed=0, steps=None):
@@ -58,7 +58,7 @@ def test_accuracy_statistics_known_values():
         "success": [True, True, False, True, True, True],
         "violation": [False, False, False, True, False, False],
     })
-    acc = tables.accuracy_stats(df)
+    acc = summary.accuracy_stats(df)
     assert list(acc.index) == ["B", "A"]  # order of first appearance
     b = acc.loc["B"]
     assert b.miss_mean == 25 and b.miss_max == 40
@@ -73,7 +73,7 @@ def test_accuracy_statistics_known_values():
 
 def test_constraint_statistics_pool_all_time_steps():
     df, raw = synthetic_episodes(["Optim", "PV=10"], 7, seed=3)
-    con = tables.constraint_stats(df, "Optim")
+    con = summary.constraint_stats(df, "Optim")
     assert list(con.index) == ["heating", "load", "dyn_pressure"]
     for c, scale in (("heating", 1e-3), ("load", 1.0), ("dyn_pressure", 1.0)):
         allv = np.concatenate(raw["Optim"][c]) * scale
@@ -88,7 +88,7 @@ def test_constraint_statistics_pool_all_time_steps():
     assert con.at["heating", "over_limit_pct"] == pytest.approx(
         100 * df[df.scenario == "Optim"].viol_heating.mean())
     with pytest.raises(ValueError, match="no episodes"):
-        tables.constraint_stats(df, "Ideal")
+        summary.constraint_stats(df, "Ideal")
 
 
 def test_compare_and_shortfalls():
@@ -96,11 +96,11 @@ def test_compare_and_shortfalls():
     ours.loc["PV=10", "success_pct"] = 97.5
     ours.loc["Optim", "miss_mean"] = 40.0  # better than the paper
     ours.loc["Extra"] = ours.loc["Optim"]
-    cmp = tables.compare({"hgg": ours, "paper": paper.accuracy_frame(paper.TABLE7)},
+    cmp = summary.compare({"hgg": ours, "paper": paper.accuracy_frame(paper.TABLE7)},
                          order=list(ours.index))
     assert cmp.index.tolist() == [("Optim", "hgg"), ("Optim", "paper"), ("PV=10", "hgg"),
                                   ("PV=10", "paper"), ("Extra", "hgg")]
-    sf = tables.shortfalls(ours, paper.accuracy_frame(paper.TABLE7))
+    sf = summary.shortfalls(ours, paper.accuracy_frame(paper.TABLE7))
     assert sf[["scenario", "metric"]].values.tolist() == [["PV=10", "success_pct"]]
     assert sf.difference.iloc[0] == pytest.approx(97.5 - 99.9)
 
@@ -127,7 +127,7 @@ def test_writers_markdown_csv_latex(tmp_path):
     assert len(counts) == 1
     assert any("MV/SV=10%" in line and "hgg" in line for line in md)
     csv = pd.read_csv(tmp_path / "table7.csv")
-    ours = tables.accuracy_stats(df)
+    ours = summary.accuracy_stats(df)
     got = csv[(csv.scenario == "Optim") & (csv.source == "hgg")].iloc[0]
     assert got.miss_mean == pytest.approx(ours.at["Optim", "miss_mean"], rel=1e-12)
     paper_row = csv[(csv.scenario == "Optim") & (csv.source == "paper")].iloc[0]
@@ -188,7 +188,7 @@ def test_accuracy_intervals_and_cep():
     df, _ = synthetic_episodes(["Optim"], 40, seed=5)
     df.loc[:9, "success"] = False  # 30 of 40
     df.loc[:3, "violation"] = True
-    acc = tables.accuracy_stats(df).loc["Optim"]
+    acc = summary.accuracy_stats(df).loc["Optim"]
     k_s, k_v = int(df.success.sum()), int(df.violation.sum())
     assert (acc.success_lo95, acc.success_hi95) == pytest.approx(wilson(k_s, 40))
     assert (acc.violation_lo95, acc.violation_hi95) == pytest.approx(wilson(k_v, 40))
@@ -199,7 +199,7 @@ def test_accuracy_intervals_and_cep():
     assert acc.cep90_m == pytest.approx(np.quantile(r, 0.9))
     # an older frame without the North-East offsets: CEP from the miss distance
     old = df.drop(columns=["miss_north_m", "miss_east_m"])
-    assert tables.accuracy_stats(old).loc["Optim"].cep50_m == pytest.approx(df.miss_m.median())
+    assert summary.accuracy_stats(old).loc["Optim"].cep50_m == pytest.approx(df.miss_m.median())
 
 
 def test_shortfall_only_where_the_paper_lies_outside_our_interval():
@@ -208,13 +208,13 @@ def test_shortfall_only_where_the_paper_lies_outside_our_interval():
     ours["success_lo95"], ours["success_hi95"] = [98.95, 99.92], [99.43, 100.0]
     ours["miss_mean_lo95"], ours["miss_mean_hi95"] = [60.0, 46.0], [80.0, 49.0]
     ours.loc["PV=10", "miss_mean"], ours.loc["Optim", "miss_mean"] = 70.0, 47.5
-    sf = tables.shortfalls(ours, paper.accuracy_frame(paper.TABLE7),
+    sf = summary.shortfalls(ours, paper.accuracy_frame(paper.TABLE7),
                            columns=("success_pct", "miss_mean"))
     # PV=10: paper 99.90 % above our [98.95, 99.43]: a gap; its miss 74 lies inside [60, 80]
     # Optim: 47.5 m vs 47 would be "worse" as printed, but 47 lies inside [46, 49]
     assert sf[["scenario", "metric"]].values.tolist() == [["PV=10", "success_pct"]]
     assert sf.ours_hi95.iloc[0] == 99.43
-    lines = tables._shortfall_lines(sf)
+    lines = page._shortfall_lines(sf)
     assert "99.22 [98.95, 99.43] vs 99.90" in lines[0]
 
 
@@ -225,9 +225,103 @@ def test_tables_print_n_intervals_and_cep(tmp_path):
     for head in ("| n", "Success 95 % CI", "Violation 95 % CI", "CEP50 (m)", "CEP90 (m)",
                  "Alt err μ signed (m)", "V err μ signed (m/s)"):
         assert head in md, head
-    acc = tables.accuracy_stats(df)
+    acc = summary.accuracy_stats(df)
     lo, hi = acc.at["Optim", "success_lo95"], acc.at["Optim", "success_hi95"]
     assert f"[{lo:.2f}, {hi:.2f}]" in md
     csv = pd.read_csv(tmp_path / "table7.csv")
     assert {"success_lo95", "success_hi95", "cep90_m", "episodes"} <= set(csv.columns)
     assert "CEP" in (tmp_path / "table7.tex").read_text()
+
+
+def _page_tables(text, heading):
+    """The Markdown tables of one ``## heading`` section: (header cells, rows, in details)."""
+    section = text.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
+    found, inside, current = [], False, None
+    for line in section.splitlines():
+        if line.startswith("<details>"):
+            inside = True
+        elif line.startswith("</details>"):
+            inside = False
+        if line.startswith("|") and not line.startswith("|:"):
+            cells = [c.strip() for c in line.replace("\\|", "¦").strip("|").split("|")]
+            if current is None:
+                current = (cells, [], inside)
+                found.append(current)
+            else:
+                current[1].append(cells)
+        elif not line.startswith("|"):
+            current = None
+    return found
+
+
+def test_page_leads_with_the_papers_columns_and_details_hold_the_rest(tmp_path):
+    from hgg.results.display import ACC_MD, CON_MD, display_columns
+
+    pol, _ = synthetic_episodes(["Optim", "PV=10", "Extra"], 4, seed=7)
+    npc, _ = synthetic_episodes(["Optim"], 3, seed=8)
+    lqr, _ = synthetic_episodes(["Ideal-E", "Optim-E"], 3, seed=9)
+    res = tmp_path / "res"
+    for label, df in (("policy", pol), ("npc", npc), ("lqr", lqr)):
+        (res / label).mkdir(parents=True)
+        df.to_csv(res / label / "episodes.csv", index=False)
+    text = page.render_page(res, tmp_path / "results.md").read_text()
+
+    def head(c):
+        return ACC_MD[c].replace("\\|", "¦")
+
+    lead = ["Case", "Source", *[head(c) for c in paper.ACCURACY_COLUMNS], "n",
+            "Success 95 % CI"]
+    rest = ["Case", "Source", "Violation 95 % CI", "CEP50 (m)", "CEP90 (m)",
+            "Alt err μ signed (m)", "V err μ signed (m/s)"]
+    for heading in ("Table 7", "Table 10"):
+        (h1, rows1, in1), (h2, rows2, in2) = _page_tables(text, heading)[:2]
+        assert (h1, in1) == (lead, False), heading
+        assert (h2, in2) == (rest, True), heading
+        assert any(r[1].startswith("paper") for r in rows1)
+        # the paper's rows have none of the further columns: they stay out of the details
+        assert rows2 and not any(r[1].startswith("paper") for r in rows2)
+        assert rows2[0][1] in ("hgg", "hgg LQR")
+    # every column of the CSV table is on the page, in the table or in its details block
+    csv = pd.read_csv(res / "tables" / "table7.csv")
+    shown = {head(c) for c in display_columns(list(csv.columns[2:]))}
+    assert shown == set(lead[2:]) | set(rest[2:])
+    assert "hgg NPC" in {r[1] for r in _page_tables(text, "Table 7")[1][1]}
+    # the policy's scenarios without a paper row: the same split, no Source column
+    other = _page_tables(text, "Table 7")[2:]
+    assert [t[0][0] for t in other] == ["Case", "Case"] and other[0][1][0][0] == "Extra"
+    assert other[0][0] == ["Case", *lead[2:]] and other[1][2]
+    # constraint tables: the paper's columns and n; the per-episode peaks in details
+    for heading in ("Table 8", "Table 11"):
+        (h1, _, in1), (h2, _, in2) = _page_tables(text, heading)
+        assert (h1, in1) == (["Constraint", "Source", "μ", "σ", "Max", "Limit", "n"], False)
+        assert in2 and h2[:4] == ["Constraint", CON_MD["peak_mean"], CON_MD["peak_sd"],
+                                  CON_MD["peak_max"]]
+    assert text.count("<details>") == text.count("</details>") == 5
+
+
+def test_page_layout_leaves_the_table_files_whole(tmp_path):
+    """Only the page is split: the tables' own files keep every column."""
+    pol, _ = synthetic_episodes(["Optim"], 3)
+    (tmp_path / "policy").mkdir()
+    pol.to_csv(tmp_path / "policy" / "episodes.csv", index=False)
+    page.render_page(tmp_path, tmp_path / "results.md")
+    csv = pd.read_csv(tmp_path / "tables" / "table7.csv")
+    assert list(csv.columns) == ["scenario", "source", *tables.ACC_COLUMNS]
+    md = (tmp_path / "tables" / "table7.md").read_text()
+    assert "CEP50 (m)" in md and "Violation 95 % CI" in md and "<details>" not in md
+
+
+def test_results_code_imports_no_command_line_nor_higher_layer():
+    import ast
+    from pathlib import Path
+
+    import hgg.results
+
+    banned = ("hgg.cli", "hgg.envs", "hgg.learn", "hgg.evaluation", "hgg.baselines",
+              "hgg.experiments", "callbacks")
+    for f in sorted(Path(hgg.results.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            for n in names:
+                assert not n.startswith(banned), f"{f.name} imports {n}"
