@@ -355,7 +355,9 @@ class DeterministicEvalCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, Any]:
         """Evaluate the current policy now; returns the summary (see ``summarise_episodes``)."""
-        from hgg.learn.policy_io import controller_for_model, fly_episodes, summarise_episodes
+        from hgg.evaluation import fly_episodes
+        from hgg.learn.policy_io import controller_for_model
+        from hgg.model.episode_summary import summarise_episodes
 
         m: Any = self.model
         ctrl = controller_for_model(m)

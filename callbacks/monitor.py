@@ -76,7 +76,9 @@ class ScenarioMonitorCallback(BaseCallback):
         return True
 
     def _on_rollout_end(self) -> None:
-        from hgg.learn.policy_io import controller_for_model, fly_episodes, summarise_episodes
+        from hgg.evaluation import fly_episodes
+        from hgg.learn.policy_io import controller_for_model
+        from hgg.model.episode_summary import summarise_episodes
 
         m: Any = self.model
         if not self._every.due(m.num_timesteps):

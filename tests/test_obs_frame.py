@@ -126,8 +126,8 @@ def test_scenario_for_gives_a_policy_its_own_frame():
 
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
+    from hgg.evaluation import fly_episodes
     from hgg.evaluation.chunk import run_chunk
-    from hgg.learn.policy_io import fly_episodes
 
     want = GlideVecEnv(3, "Short", TRACK, enforce_constraints=False, seed=11).reset()
     enu = GlideVecEnv(3, "Short", None, enforce_constraints=False, seed=11).reset()

@@ -106,8 +106,9 @@ def _tiny_model(overrides: dict):
 
 
 def test_a_12_input_policy_exports_loads_and_flies(tmp_path):
+    from hgg.evaluation import fly_episodes
     from hgg.evaluation.factory import ModelMismatchError, check_controller
-    from hgg.learn.policy_io import PolicyLoadError, export_policy, fly_episodes, load_policy
+    from hgg.learn.policy_io import PolicyLoadError, export_policy, load_policy
 
     over = ROT | {"velocity_error_frame": "track"}
     out = export_policy(_tiny_model(over), None, tmp_path / "p")

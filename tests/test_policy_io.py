@@ -13,15 +13,15 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from hgg.envs.controller import Controller
 from hgg.envs.vec import GlideVecEnv
+from hgg.evaluation import fly_episodes
 from hgg.learn.policies import FusedLstmPolicy, table5_policy_kwargs
 from hgg.learn.policy_io import (
     SHIPPED_MODEL_DIR,
     PolicyLoadError,
     export_policy,
-    fly_episodes,
     load_policy,
-    summarise_episodes,
 )
+from hgg.model.episode_summary import summarise_episodes
 
 
 @pytest.fixture(scope="module")
@@ -191,3 +191,41 @@ def test_hgg_checkpoint_without_its_statistics_is_refused(trained, tmp_path) -> 
     shutil.copy(tmp / "model.zip", run / "checkpoints" / "step_0000000256.zip")
     with pytest.raises(PolicyLoadError, match="statistics are missing"):
         load_policy(run / "checkpoints" / "step_0000000256.zip")
+
+
+def test_zoo_run_folder_loads_its_best_else_its_last_model(trained, tmp_path, capsys) -> None:
+    """``--model logs/ppo_lstm/<env>_1``: the folder rl_zoo3 writes, as rl_zoo3.enjoy reads it."""
+    from hgg.evaluation.factory import check_controller_choice, controller_provenance
+
+    _model, env, tmp = trained
+    exp, params = _zoo_layout(trained, tmp_path, "{'norm_obs': True, 'norm_reward': True}")
+    shutil.copy(tmp / "model_vecnormalize.pkl", params / "vecnormalize.pkl")
+    last = exp / "hgg-HypersonicGlide-v0.zip"
+    ctrl = load_policy(exp)
+    assert ctrl.path == last and ctrl.stats_path == params / "vecnormalize.pkl"
+    np.testing.assert_allclose(ctrl.obs_mean, env.obs_rms.mean)
+    err = capsys.readouterr().err
+    assert "last model hgg-HypersonicGlide-v0.zip" in err and str(params / "vecnormalize.pkl") in err
+    # what `hgg eval` records: the file flown and its digest, not the folder's
+    prov = controller_provenance(ctrl, check_controller_choice("policy", str(exp)))
+    assert prov["model_path"] == str(last) and prov["controller_name"] == ctrl.name
+    from hgg.common.io_utils import file_digest
+
+    assert prov["model_sha256"] == file_digest(last)
+    # an evaluation callback's best model wins; a checkpoint is the last resort
+    shutil.copy(last, exp / "best_model.zip")
+    assert load_policy(exp).path == exp / "best_model.zip"
+    assert "best model best_model.zip" in capsys.readouterr().err
+    (exp / "best_model.zip").unlink()
+    last.rename(exp / "rl_model_512_steps.zip")
+    shutil.copy(exp / "rl_model_512_steps.zip", exp / "rl_model_64_steps.zip")
+    assert load_policy(exp).path == exp / "rl_model_512_steps.zip"
+    assert "checkpoint at 512 steps" in capsys.readouterr().err
+    # a zoo folder without its statistics is refused, as its zip is
+    (params / "vecnormalize.pkl").unlink()
+    with pytest.raises(PolicyLoadError, match=r"normalisation.*vecnormalize\.pkl"):
+        load_policy(exp)
+    for z in exp.glob("*.zip"):
+        z.unlink()
+    with pytest.raises(PolicyLoadError, match="no policy found"):
+        load_policy(exp)

@@ -34,7 +34,9 @@ controller is sent to workers either as a :class:`~hgg.evaluation.factory.Contro
 (each worker loads its own copy, the cheap option for a saved policy) or pickled.
 
 Modules: :mod:`~hgg.evaluation.seeds` (episode seeds), :mod:`~hgg.evaluation.factory`
-(building and checking controllers), :mod:`~hgg.evaluation.engine` (batched episodes),
+(building and checking controllers), :mod:`~hgg.evaluation.chunk` (the flight loop: one
+chunk of episodes, and :func:`~hgg.evaluation.chunk.fly_episodes` for the checks during
+training), :mod:`~hgg.evaluation.engine` (batched episodes),
 :mod:`~hgg.evaluation.workers` (process and Ray backends), :mod:`~hgg.evaluation.trajectory`
 (one recorded flight), :mod:`~hgg.evaluation.writers` (results folders),
 :mod:`~hgg.evaluation.benchmark` (timing), :mod:`~hgg.cli.eval` (``hgg eval``).
@@ -50,7 +52,8 @@ from typing import Any
 
 _HOMES: dict[str, tuple[str, ...]] = {
     "hgg.evaluation.benchmark": ("BenchPolicy", "benchmark"),
-    "hgg.evaluation.chunk": ("DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "run_chunk"),
+    "hgg.evaluation.chunk": ("DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "fly_episodes",
+                             "fly_first_episodes", "run_chunk"),
     "hgg.evaluation.factory": ("OBS_DIM", "ControllerSpec", "ModelMismatchError",
                                "build_controller", "check_controller", "controller_provenance",
                                "load_errors"),

@@ -1,4 +1,10 @@
-"""Flying one chunk of episodes of one scenario together in a batched env."""
+"""Flying a batch of episodes of one scenario together in a batched env.
+
+:func:`fly_first_episodes` is the one flight loop: it flies a controller until every row of
+a batched env has ended its first episode. :func:`run_chunk` (the evaluation's chunks, one
+``episodes.csv`` row per episode) and :func:`fly_episodes` (the checks during training,
+``hgg demo``; end-of-episode infos) both fly through it.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +20,8 @@ from hgg.evaluation.seeds import episode_seed
 from hgg.model.params import Scenario
 from hgg.model.scenarios import scenario_for
 
-__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "run_chunk", "single_threaded_torch"]
+__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "fly_episodes", "fly_first_episodes",
+           "run_chunk", "single_threaded_torch"]
 
 DEFAULT_CHUNK = 1000
 """Episodes per batched env; part of what fixes the results (see :mod:`hgg.evaluation`)."""
@@ -129,6 +136,96 @@ def single_threaded_torch() -> Iterator[None]:
         torch.set_num_threads(n)
 
 
+def fly_first_episodes(
+    controller: Any,
+    env: GlideVecEnv,
+    obs: Any,
+    on_episode: Callable[[int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Fly a controller until every row of ``env`` has ended its first episode.
+
+    Rows that end early go on flying whatever episode the env starts next (its outcome is
+    not kept), so the controller always gets the whole batch: its actions for a row never
+    depend on which other rows are still in their first episode.
+
+    Args:
+        controller: a :class:`hgg.envs.controller.Controller`, already reset for the batch.
+        env: the batched env, just reset.
+        obs: the observations ``env.reset()`` returned (N, obs_dim).
+        on_episode: called with the number of first episodes that ended, at each guidance
+            step where some did.
+
+    Returns:
+        The info each row's env gave at the end of its first episode, in row order.
+
+    Raises:
+        RuntimeError: some row did not end within the scenario's step limit.
+    """
+    n = env.num_envs
+    starts = np.ones(n, dtype=bool)
+    ended = np.zeros(n, dtype=bool)
+    ends: list[dict[str, Any]] = [{}] * n
+    limit = env.sim.kmax + 2
+    for _ in range(limit):
+        actions = controller.act(obs, env, starts)
+        obs, _rew, dones, infos = env.step(actions)
+        new = np.flatnonzero(dones & ~ended)
+        for e in new:
+            ends[e] = infos[e]
+        ended |= dones
+        starts = dones
+        if on_episode is not None and new.size:
+            on_episode(int(new.size))
+        if ended.all():
+            return ends
+    # not reached: the env truncates every episode at the scenario's max flight time
+    raise RuntimeError(f"{n} episodes of {env.scenario.name} did not end within {limit} steps")
+
+
+def fly_episodes(
+    controller: Any,
+    n_episodes: int,
+    scenario: str | Scenario = "Optim",
+    seed: int = 10_000_000,
+    overrides: dict | None = None,
+    enforce_constraints: bool | None = False,
+) -> list[dict[str, Any]]:
+    """Fly exactly one episode in each of ``n_episodes`` envs and return their end infos.
+
+    Env ``i`` is seeded ``seed + i``; training runs use seeds below 1,000,000, so the
+    default (10,000,000 and up) gives episodes never seen in training.
+
+    Args:
+        controller: a :class:`hgg.envs.controller.Controller`.
+        n_episodes: number of episodes (one per env).
+        scenario: scenario name or object.
+        seed: seed of the first env.
+        overrides: scenario parameter overrides.
+        enforce_constraints: False (default, as the paper's tests): path constraints are
+            monitored, not enforced; ``None``: the scenario's setting (True: training).
+
+    Returns:
+        One info dict per episode (``miss_m``, ``success``, ``violation``, ...; without
+        ``terminal_observation``), in env order; :func:`hgg.model.episode_summary.summarise_episodes`
+        summarises them.
+    """
+    s = scenario_for(controller, scenario, overrides, enforce_constraints)
+    # a plain GlideVecEnv: rows that end draw their next episode as in training
+    env = GlideVecEnv(n_episodes, s, seed=seed)
+    try:
+        obs = env.reset()
+        controller.reset(n_episodes)
+        ends = fly_first_episodes(controller, env, obs)
+    finally:
+        env.close()
+    out = []
+    for info in ends:
+        info = dict(info)
+        info.pop("terminal_observation", None)
+        out.append(info)
+    return out
+
+
 def run_chunk(
     controller: Any,
     scenario: str | Scenario,
@@ -161,28 +258,11 @@ def run_chunk(
             f"{s.name}: drawing episodes {first_episode}..{first_episode + n - 1} (reset seeds "
             f"{seed0}..{seed0 + n - 1}) failed: {exc}") from exc
     first = env.first_episodes
-    starts = np.ones(n, dtype=bool)
-    ended = np.zeros(n, dtype=bool)
-    rows: list[dict[str, Any] | None] = [None] * n
-    limit = env.sim.kmax + 2
-    for _ in range(limit):
-        actions = controller.act(obs, env, starts)
-        obs, _rew, dones, infos = env.step(actions)
-        new = np.flatnonzero(dones & ~ended)
-        for e in new:
-            rows[e] = _row(infos[e], first[e])
-        ended |= dones
-        starts = dones
-        if on_episode is not None and new.size:
-            on_episode(int(new.size))
-        if ended.all():
-            break
-    else:  # pragma: no cover - the env truncates at the scenario's max flight time
-        raise RuntimeError(f"{n} episodes of {s.name} did not end within {limit} steps")
+    ends = fly_first_episodes(controller, env, obs, on_episode)
+    rows = [_row(info, ep) for info, ep in zip(ends, first, strict=True)]
     name = getattr(controller, "name", type(controller).__name__)
     out: list[dict[str, Any]] = []
     for i, r in enumerate(rows):
-        assert r is not None
         j = first_episode + i
         out.append({"scenario": s.name, "episode": j, "seed": seed0 + i, "controller": name,
                     **r})

@@ -10,13 +10,14 @@ from typing import Any
 
 from hgg.common.errors import ModelRefusedError, UsageError
 from hgg.common.io_utils import file_digest
+from hgg.model.params import ParameterError, Scenario, observation_size, observation_size_of
 
 __all__ = ["OBS_DIM", "BENCH_KIND", "ControllerSpec", "ModelMismatchError", "build_controller",
            "check_controller", "check_controller_choice", "load_errors",
            "controller_provenance"]
 
-OBS_DIM = 9
-"""Observation size of the env (Eq. 19)."""
+OBS_DIM = observation_size(Scenario())
+"""Observation size of the env with the default settings (Eq. 19: 9 elements)."""
 BENCH_KIND = "hgg.evaluation.benchmark:BenchPolicy"
 """The factory behind ``--controller bench``."""
 LQR_MISSIONS = ("lat0", "lat30", "nearest")
@@ -142,8 +143,6 @@ def check_controller(controller: Any) -> None:
     obs_dim = getattr(controller, "obs_dim", None)
     # the env gives 9 elements, 12 with the rotation inputs a policy may carry in its
     # observation settings (hgg.model.scenarios.scenario_for sets them in what it flies)
-    from hgg.model.params import ParameterError, observation_size_of
-
     try:
         want = observation_size_of(getattr(controller, "observation", None) or {})
     except (ParameterError, TypeError):

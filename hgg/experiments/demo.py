@@ -30,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
 
     import torch as th
 
-    from hgg.learn.policy_io import fly_episodes, load_policy, summarise_episodes
+    from hgg.evaluation import fly_episodes
+    from hgg.learn.policy_io import load_policy
+    from hgg.model.episode_summary import summarise_episodes
 
     th.set_num_threads(1)
     ctrl = load_policy(args.policy)  # a refusal is reported by hgg.cli (exit 3)

@@ -1,0 +1,143 @@
+"""A recurrent SB3 policy as a deterministic, batched :class:`hgg.envs.controller.Controller`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from hgg.envs.vec import GlideVecEnv
+from hgg.model.params import (
+    OBSERVATION_FIELDS,
+    ParameterError,
+    Scenario,
+    observation_settings,
+    observation_size_of,
+)
+
+__all__ = ["PolicyController", "PolicyLoadError", "check_observation", "controller_for_model",
+           "training_observation"]
+
+
+class PolicyLoadError(RuntimeError):
+    """A policy file that is missing, unreadable or made for another problem."""
+
+
+class PolicyController:
+    """A recurrent SB3 policy flying a :class:`GlideVecEnv` batch, deterministically.
+
+    Applies the saved observation normalisation, keeps the recurrent state of each of the N
+    envs across calls and zeroes it where ``episode_start`` is set.
+
+    Args:
+        policy: a ``RecurrentActorCriticPolicy`` (or subclass), in eval mode on CPU.
+        obs_mean: (obs_dim,) running mean of the raw observations (SI units).
+        obs_var: (obs_dim,) running variance.
+        clip_obs: normalised observations are clipped to +-clip_obs.
+        epsilon: added to the variance before the square root.
+        name: label used in reports.
+        observation: the observation settings it was trained with
+            (:func:`hgg.model.params.observation_settings`); every scenario it flies gets them
+            (:func:`hgg.model.scenarios.scenario_for`). ``None``: the defaults.
+    """
+
+    def __init__(
+        self,
+        policy: Any,
+        obs_mean: np.ndarray | None,
+        obs_var: np.ndarray | None,
+        clip_obs: float = 10.0,
+        epsilon: float = 1e-8,
+        name: str = "meta-RL",
+        observation: dict[str, Any] | None = None,
+    ) -> None:
+        self.policy = policy
+        self.observation = check_observation(observation or {}, name)
+        #: observation elements it reads (params.observation_size: 9, 12 with rotation inputs)
+        self.obs_dim = observation_size_of(self.observation)
+        self.policy.set_training_mode(False)
+        self.name = name
+        self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
+        self.obs_std = None if obs_var is None else np.sqrt(np.asarray(obs_var) + epsilon)
+        self.clip_obs = float(clip_obs)
+        self._state: tuple[th.Tensor, th.Tensor] | None = None
+        self._n = 0
+        #: the VecNormalize file the statistics came from (checkpoint .zip loads), else None
+        self.stats_path: Path | None = None
+        #: the model file flown when the path given named a folder holding several (an
+        #: rl_zoo3 run), so that provenance records that file; else None
+        self.path: Path | None = None
+
+    def reset(self, num_envs: int) -> None:
+        """Zero the recurrent state of ``num_envs`` new episodes."""
+        shape = self.policy.lstm_hidden_state_shape
+        zeros = th.zeros((shape[0], num_envs, shape[2]), dtype=th.float32)
+        self._state = (zeros, zeros.clone())
+        self._n = num_envs
+
+    def normalise(self, obs: np.ndarray) -> np.ndarray:
+        """Observations as the network saw them in training (float32)."""
+        if self.obs_mean is None or self.obs_std is None:
+            return np.asarray(obs, dtype=np.float32)
+        z = (np.asarray(obs, dtype=np.float64) - self.obs_mean) / self.obs_std
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def act(
+        self, obs: np.ndarray, env: GlideVecEnv | None, episode_start: np.ndarray
+    ) -> np.ndarray:
+        """Deterministic actions (N, 2) in [-1, 1] for raw observations (N, obs_dim)."""
+        obs = np.asarray(obs)
+        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
+            raise ValueError(f"expected observations of shape (N, {self.obs_dim}), got {obs.shape}")
+        if self._state is None or self._n != obs.shape[0]:
+            self.reset(obs.shape[0])
+        assert self._state is not None
+        x = th.as_tensor(self.normalise(obs))
+        starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(-1))
+        with th.no_grad():
+            dist, self._state = self.policy.get_distribution(x, self._state, starts)
+            actions = dist.get_actions(deterministic=True)
+        return np.clip(actions.numpy(), -1.0, 1.0)
+
+
+def check_observation(obs: Any, where: Any) -> dict[str, Any]:
+    """Validated observation settings (``{field: value}``, fields of OBSERVATION_FIELDS).
+
+    Raises:
+        PolicyLoadError: not such a mapping, or a value the scenario refuses.
+    """
+    if not isinstance(obs, dict) or any(k not in OBSERVATION_FIELDS for k in obs):
+        raise PolicyLoadError(
+            f"{where}: observation settings must map {', '.join(OBSERVATION_FIELDS)} to values, "
+            f"got {obs!r}")
+    try:
+        Scenario().replace(**obs)
+    except ParameterError as exc:
+        raise PolicyLoadError(f"{where}: bad observation settings: {exc}") from None
+    return dict(obs)
+
+
+def training_observation(model: Any) -> dict[str, Any]:
+    """The observation settings of the env a model trains in (defaults if it has none)."""
+    env = model.get_env() if hasattr(model, "get_env") else None
+    try:
+        scenario = env.get_attr("scenario")[0] if env is not None else None
+    except (AttributeError, IndexError):
+        scenario = None
+    return observation_settings(scenario) if isinstance(scenario, Scenario) else {}
+
+
+def controller_for_model(model: Any) -> PolicyController:
+    """A deterministic controller for a model being trained: its policy, and the observation
+    statistics of its VecNormalize wrapper if it normalises observations (read now, so later
+    updates of the running statistics do not change this controller's view)."""
+    vn = model.get_vec_normalize_env()
+    obs = training_observation(model)
+    if vn is not None and vn.norm_obs:
+        return PolicyController(
+            model.policy, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon,
+            observation=obs,
+        )
+    return PolicyController(model.policy, None, None, observation=obs)
