@@ -1,34 +1,24 @@
+# ruff: noqa: F405  (the layout names come from the star import of hgg.model.kernel_layout)
 """The one compiled simulation kernel: N glide episodes advanced one guidance period at a time.
 
 Both :class:`hgg.envs.GlideEnv` (N = 1) and :class:`hgg.envs.GlideVecEnv` (any N) call
 :func:`step_batch` and :func:`observe_batch`; nothing else integrates the equations of motion.
 
 How it is fast: episodes go through in blocks of W = 8 lanes. Within a guidance step, each
-integration step runs the right-hand side (:func:`_rates_lane`) and the checks after the
-step (:func:`_after_step`) as loops over the 8 lanes that LLVM turns into SIMD code, one
-instruction for all 8 episodes (AVX-512; 2 x 4 on AVX2). That needs three things: the
-physics written branch-free with scalar arguments and inlined into the loop, elementary
-functions the vectoriser can widen (:mod:`hgg.core.vmath`; libm calls stay scalar), and a
-block workspace in which the compiler can see that rows do not overlap (one flat array,
-rows at fixed offsets; ``F_*`` below). Everything else (actions, observation, reward,
+integration step runs the right-hand side (:func:`_rates_lane`) and the checks after the step
+(:func:`_after_step`) as loops over the 8 lanes that LLVM turns into SIMD code, one
+instruction for all 8 episodes (AVX-512; 2 x 4 on AVX2). That needs three things: the physics
+written branch-free with scalar arguments and inlined into the loop, elementary functions the
+vectoriser can widen (:mod:`hgg.core.vmath`; libm calls stay scalar), and a block workspace in
+which the compiler can see that rows do not overlap (one flat array, rows at fixed offsets;
+``F_*`` in :mod:`hgg.model.kernel_layout`). Everything else (actions, observation, reward,
 metrics) runs once per episode per guidance step, in scalar code. Every lane runs the same
 instructions, so an episode's numbers do not depend on its place in the batch (tested).
 
-Array layout (all float64 unless said):
-
-* ``X`` (N, 10) state: R, theta, phi, V, gamma, psi, alpha, sigma [m, rad, rad, m/s, rad,
-  rad, rad, rad] and the lagged actuator rates dsigma, dalpha [rad/s].
-* ``T`` (N,) int64 flight time in fine integration ticks (``dt / fine_factor``).
-* ``K`` (N,) int64 guidance steps taken.
-* ``P`` (N, NP) per-episode parameters, columns ``P_*`` below.
-* ``C`` (NC + 4 M,) scenario constants, columns ``C_*``, built by
-  :func:`scenario_constants`, followed by the M points of a reference profile if any.
-* ``ANOISE`` (N, Kmax, 2) actuator rate noise per guidance step [rad/s] (bank, AoA).
-* ``ONOISE`` (N, Kmax, n_obs) sensor scale-factor error per guidance step [-] (per-step noise
-  and any per-episode bias combined, see :func:`hgg.model.randomisation.sample_sensor_bias`).
-* ``ACC`` (N, NA) per-episode accumulators, columns ``A_*``.
-* ``MET`` (N, NM) terminal metrics, columns ``M_*``, written when an episode ends.
-* ``F`` (ceil(N / W), NF * W) block workspace, rows ``F_*``, from :func:`make_workspace`.
+The arrays it works on, their columns and rows (``S_*``, ``P_*``, ``C_*``, ``A_*``,
+``M_*``, ``F_*``) and the packing of a scenario into ``C`` are in
+:mod:`hgg.model.kernel_layout`; their names are imported here too, so ``kernel.S_R`` and
+``kernel.scenario_constants`` keep working.
 """
 
 from __future__ import annotations
@@ -53,185 +43,10 @@ from hgg.core.geometry import (
     wrap_angle,
 )
 from hgg.core.integrator import make_rk4_lanes
-from hgg.model.params import Scenario
-from hgg.model.vref_profile import load_profile
 
-# state columns
-S_R, S_THETA, S_PHI, S_V, S_GAMMA, S_PSI, S_ALPHA, S_SIGMA, S_DSIGMA, S_DALPHA = range(10)
-NX = 10
-STATE_NAMES = ("R", "theta", "phi", "V", "gamma", "psi", "alpha", "sigma", "dsigma", "dalpha")
-
-# per-episode parameter columns
-(
-    P_MASS,
-    P_AREA,
-    P_CL_SCALE,
-    P_CD_SCALE,
-    P_RHO_SCALE,
-    P_GAIN_BANK,
-    P_GAIN_AOA,
-    P_TLON,
-    P_TLAT,
-    P_DIV_TLON,
-    P_DIV_TLAT,
-    P_DIV_TIME,
-    P_VINIT,
-    P_MIRROR,
-) = range(14)
-NP = 14
-"""``P_MIRROR`` is 1.0 for an episode flown in the mirror frame
-(:attr:`hgg.model.params.Simulation.mirror_frame`), 0.0 otherwise (the default of a zeroed row)."""
-
-# scenario constant columns
-(
-    C_RE,
-    C_MU,
-    C_OMEGA,
-    C_RHO0,
-    C_HS,
-    C_CL0,
-    C_CL1,
-    C_CL2,
-    C_CD0,
-    C_CD1,
-    C_CD2,
-    C_BANK_MIN,
-    C_BANK_MAX,
-    C_AOA_MIN,
-    C_AOA_MAX,
-    C_VHOLD,
-    C_BANK_RATE,
-    C_AOA_RATE,
-    C_LAG,
-    C_HTARG,
-    C_VTARG,
-    C_VTAU,
-    C_TMAX,
-    C_DT,
-    C_NFINE,
-    C_FINE_R,
-    C_NGUID,
-    C_HFLOOR,
-    C_PSI_MAX,
-    C_QDOT_MAX,
-    C_Q_MAX,
-    C_N_MAX,
-    C_KHEAT,
-    C_ENFORCE,
-    C_BETA,
-    C_BONUS,
-    C_R_LIM,
-    C_H_LIM,
-    C_VBONUS,
-    C_VSIGMA,
-    C_MBONUS,
-    C_MSIGMA,
-    C_ABONUS,
-    C_ASIGMA,
-    C_VFRAME,
-    C_PROFILE_N,
-) = range(46)
-NC = 46
-"""Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
-with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
-(ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""
-
-# accumulator columns
-(
-    A_PEAK_QDOT,
-    A_PEAK_Q,
-    A_PEAK_N,
-    A_VIOL,
-    A_SUM_QDOT,
-    A_SUM2_QDOT,
-    A_SUM_Q,
-    A_SUM2_Q,
-    A_SUM_N,
-    A_SUM2_N,
-    A_COUNT,
-    A_RETURN,
-) = range(12)
-NA = 12
-
-# terminal metric columns
-M_MISS, M_MISS_CLOSEST, M_MISS_NORTH, M_MISS_EAST, M_ALT_ERR, M_SPEED_ERR, M_TIME, M_REASON = range(8)
-NM = 8
-
-# violation bits and end reasons
-VIOL_HEATING, VIOL_DYN_PRESSURE, VIOL_LOAD = 1, 2, 4
-REASON_NONE, REASON_FLOOR, REASON_HEADING, REASON_VIOLATION, REASON_TIMEOUT = 0, 1, 2, 3, 4
-REASON_NAMES = ("running", "altitude_floor", "heading_error", "constraint_violation", "time_limit")
-
-NOBS = 9
-"""Observation elements of Eq. 19; :attr:`hgg.model.params.Simulation.rotation_inputs` adds
-``NROT`` more (:func:`hgg.model.params.observation_size`), and the OBS and ONOISE arrays are sized
-for the scenario: the kernel reads the size from OBS."""
-NROT = 3
-
-W = 8
-"""Lanes per block: episodes integrated side by side (8 doubles fill an AVX-512 register)."""
-
-# Rows of a block's workspace: one flat float array, row r holding its W lanes at
-# r * W .. r * W + W - 1. Everything a block touches while integrating lives in it at fixed
-# offsets, so the compiler can prove that no two rows overlap and vectorise over the lanes
-# without run-time alias checks. Integer quantities (ticks, reasons, flags) are stored as
-# floats; they are small integers, exact in float64.
-F_X, F_XPREV, F_K = 0, NX, 2 * NX  # state, state before the last step, RK4 k1..k4 and x_trial
-F_PM = 7 * NX  # mass, area, lift scale, drag scale, density scale
-(
-    F_CB, F_CA, F_H, F_TX, F_TY, F_TZ, F_CHORD2, F_QDOT, F_Q, F_N, F_PK_QDOT, F_PK_Q, F_PK_N,
-    F_T, F_TEND, F_NSTEP, F_REASON, F_VIOL, F_ACTIVE, F_VALID,
-) = range(F_PM + 5, F_PM + 25)
-NF = F_PM + 25
-
-
-def scenario_constants(s: Scenario) -> np.ndarray:
-    """Pack a scenario's fixed numbers into the kernel's constant vector ``C`` (SI, radians)."""
-    d2r = math.pi / 180.0
-    c = np.zeros(NC)
-    e, v, a, m, sim = s.earth, s.vehicle, s.actuator, s.mission, s.simulation
-    c[C_RE], c[C_MU], c[C_OMEGA] = e.radius_m, e.mu_m3_s2, e.omega_rad_s
-    c[C_RHO0], c[C_HS] = e.rho0_kg_m3, e.scale_height_m
-    c[C_CL0], c[C_CL1], c[C_CL2] = v.lift_coeffs
-    c[C_CD0], c[C_CD1], c[C_CD2] = v.drag_coeffs
-    c[C_BANK_MIN], c[C_BANK_MAX] = (x * d2r for x in v.bank_limits_deg)
-    c[C_AOA_MIN], c[C_AOA_MAX] = (x * d2r for x in v.aoa_limits_deg)
-    c[C_VHOLD] = v.aoa_hold_speed_mps
-    c[C_BANK_RATE] = a.bank_rate_max_deg_s * d2r
-    c[C_AOA_RATE] = a.aoa_rate_max_deg_s * d2r
-    c[C_LAG] = a.lag_s
-    c[C_HTARG], c[C_VTARG], c[C_VTAU] = m.target_alt_m, m.target_speed_mps, m.vref_tau_m
-    c[C_TMAX] = m.max_time_s
-    c[C_DT], c[C_NFINE], c[C_FINE_R] = sim.dt_s, sim.fine_factor, sim.fine_radius_m
-    c[C_NGUID] = round(sim.guidance_period_s / sim.dt_s)
-    c[C_HFLOOR] = sim.alt_floor_m
-    c[C_PSI_MAX] = sim.heading_err_max_deg * d2r
-    c[C_QDOT_MAX], c[C_Q_MAX], c[C_N_MAX] = (
-        sim.heating_max_w_m2,
-        sim.dyn_pressure_max_pa,
-        sim.load_max_mps2,
-    )
-    c[C_KHEAT] = sim.heating_coeff
-    c[C_ENFORCE] = 1.0 if sim.enforce_constraints else 0.0
-    # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim), and the
-    # optional graded terminal speed, miss and altitude terms (weights 0 by default).
-    rw = s.reward
-    c[C_BETA], c[C_BONUS] = rw.ctrl_weight, rw.bonus
-    c[C_R_LIM], c[C_H_LIM] = rw.bonus_miss_m, rw.bonus_alt_m
-    c[C_VBONUS], c[C_VSIGMA] = rw.speed_bonus, rw.speed_sigma_mps
-    c[C_MBONUS], c[C_MSIGMA] = rw.miss_bonus, rw.miss_sigma_m
-    c[C_ABONUS], c[C_ASIGMA] = rw.alt_bonus, rw.alt_sigma_m
-    c[C_VFRAME] = 1.0 if sim.velocity_error_frame == "track" else 0.0
-    if m.vref_profile:
-        prof = load_profile(m.vref_profile)
-        c[C_PROFILE_N] = prof.shape[0]
-        c = np.concatenate([c, prof.T.ravel()])
-    return c
-
-
-def max_guidance_steps(s: Scenario) -> int:
-    """Upper bound on guidance steps in an episode (sizes the per-step noise arrays)."""
-    return int(math.ceil(s.mission.max_time_s / s.simulation.guidance_period_s)) + 2
+# The layout's names are the kernel's: its compiled functions read them as constants, and
+# callers use them as kernel.S_R and so on.
+from hgg.model.kernel_layout import *  # noqa: F403
 
 
 @jit
@@ -425,12 +240,6 @@ def _closest(xa, xb, tlon, tlat, radius):  # type: ignore[no-untyped-def]
 
 
 # -- the guidance step, W episodes side by side ------------------------------------------------
-
-def make_workspace(n: int) -> np.ndarray:
-    """Scratch for :func:`step_batch` with ``n`` episodes: one flat slab of rows ``F_*``
-    per block of W episodes."""
-    return np.zeros(((n + W - 1) // W, NF * W))
-
 
 @jit
 def _load_block(i0, m, X, T, P, C, actions, ANOISE, K, ACC, F):  # type: ignore[no-untyped-def]

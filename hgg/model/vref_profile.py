@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hgg.model.params import ParameterError
+from hgg.model.params_checks import ParameterError
 
 __all__ = ["PROFILE_KEYS", "load_profile"]
 
