@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hgg.baselines.npc import NPCConfig, NPCController, NPCRefusedError, make_npc_controller
+from hgg.baselines.npc import corrector as co
 from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import predictor_constants
 from hgg.baselines.npc.filters import sensed_ratios
@@ -110,14 +111,14 @@ def test_corrector_converges_off_nominal(case: int) -> None:
         x[5] += dpsi * D2R
     out = np.zeros(pr.NO)
     af = cfg.alpha_f_init_deg * D2R
-    sig, res, n = pr.solve_sigma(x, tlon, tlat, 1.0, -1.0, af, 1.0, 1.0, pc, out)
+    sig, res, n = co.solve_sigma(x, tlon, tlat, 1.0, -1.0, af, 1.0, 1.0, pc, out)
     # The corrector stops at tol_m (200 m) when it can; 8000 km out, the residual steps by a
     # few hundred metres where the predicted number of bank reversals changes, so the
     # bound here is 1 km (1.3e-4 of the range; re-solved every 5 s as the range shrinks).
     assert out[pr.O_OK] == 1.0
     assert abs(res) < 1000.0, f"residual {res:.0f} m after {n} predictions"
     assert 0.0 <= sig <= pc[pr.Q_SIGMAX]
-    sig2, res2, n2 = pr.solve_sigma(x, tlon, tlat, 1.0, sig + 0.03, af, 1.0, 1.0, pc, out)
+    sig2, res2, n2 = co.solve_sigma(x, tlon, tlat, 1.0, sig + 0.03, af, 1.0, 1.0, pc, out)
     assert abs(res2) < 1000.0, f"warm start: residual {res2:.0f} m after {n2} predictions"
 
 

@@ -12,8 +12,8 @@ Each guidance cycle (one env step, 5 s), for every episode of the batch:
    change of state over the last period.
 3. **Lateral logic.** The bank sign reverses when the heading error leaves the corridor
    (:func:`hgg.baselines.npc.predictor.corridor`), which narrows with speed.
-4. **Corrector** (:func:`hgg.baselines.npc.predictor.correct_batch`): sigma_0 for zero range to go at
-   the target energy, and one secant step on alpha_f for the target altitude there.
+4. **Corrector** (:func:`hgg.baselines.npc.corrector.correct_batch`): sigma_0 for zero range
+   to go at the target energy, and one secant step on alpha_f for the target altitude there.
 5. **Commands.** Bank sign x min(sigma_0, bank limit), AoA from the schedule within the load
    limit, both turned into the rate commands that reach them at the end of the period
    through the env's first-order actuator lag, clipped to the rate limits ([-1, 1]).
@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from hgg.baselines.npc import corrector as co
 from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.filters import update_filters
@@ -210,7 +211,22 @@ class NPCController:
         x, tgt = self.navigate(obs, env)
         t = sim.T * sim.dt_fine
         fly = self.flying
-        # 2. filters, from the change of state over the last period
+        self._filter(x, t, fly)
+        psi_err, cor, terminal, frozen = self._lateral(x, tgt, fly)
+        npred = self._correct(x, tgt, t, fly, terminal, frozen)
+        # 5. commands
+        self._rates = sim.X[:, [kn.S_DSIGMA, kn.S_DALPHA]]
+        a = self._commands(x, fly)
+        self.steps += 1
+        self.call_ms.append(1e3 * (time.perf_counter() - t0))
+        self.predictions.append(int(npred.sum()))
+        if self.record:
+            self._record(t, x, tgt, psi_err, cor, npred)
+        return a
+
+    def _filter(self, x: np.ndarray, t: np.ndarray, fly: np.ndarray) -> None:
+        """Step 2: the lift and drag ratio estimates, from the change of state over the last
+        period; then remember this state and time for the next one."""
         if self.cfg.filters:
             dt = np.where(self.t_prev >= 0.0, t - self.t_prev, 0.0)
             update_filters(self.x_prev, x, dt, self.kL, self.kD, fly & (self.t_prev >= 0.0),
@@ -218,7 +234,16 @@ class NPCController:
                            self.cfg.max_bank_change_deg * D2R, self.pc)
         self.x_prev[:] = x
         self.t_prev[:] = t
-        # 3. lateral logic: reverse when the heading error leaves the corridor
+
+    def _lateral(self, x: np.ndarray, tgt: np.ndarray, fly: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, bool]:
+        """Step 3: the bank sign reverses when the heading error leaves the corridor (outside
+        the terminal phase, whose episodes keep theirs).
+
+        Returns:
+            The heading error and corridor half-width [rad], which episodes are in the
+            terminal phase, and whether the guidance is frozen.
+        """
         psi_err = _wrap(x[:, 5] - _bearing(x[:, 1], x[:, 2], tgt[:, 0], tgt[:, 1]))
         cor = _corridor(x[:, 3], self.pc)
         t_go = self.last[:, pr.O_T]
@@ -228,13 +253,23 @@ class NPCController:
         # a new episode banks first towards the side that reduces its heading error
         sign = np.where(sign == 0.0, np.where(psi_err > 0.0, -1.0, 1.0), sign)
         self.sign = np.where(terminal, self.sign, sign)
-        # 4. corrector
+        return psi_err, cor, terminal, frozen
+
+    def _correct(self, x: np.ndarray, tgt: np.ndarray, t: np.ndarray, fly: np.ndarray,
+                 terminal: np.ndarray, frozen: bool) -> np.ndarray:
+        """Step 4: the corrector for the episodes still flying the profile, the terminal
+        phase's sign and AoA logic for the others.
+
+        Returns:
+            The predictions made for each episode this cycle (N,) int64.
+        """
+        n = x.shape[0]
         hold = terminal
         active = fly & ~hold & (not frozen)
         full = active & self.cfg.correct_alpha
         npred = np.zeros(n, dtype=np.int64)
         if active.any():
-            corr = pr.correct_batch_parallel if self.cfg.parallel else pr.correct_batch
+            corr = co.correct_batch_parallel if self.cfg.parallel else co.correct_batch
             corr(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD, active, full,
                  self.pc, self.last, npred)
         # terminal phase: reverse when the bank held to the end would miss by more than
@@ -242,7 +277,7 @@ class NPCController:
         # reversals, which cost vertical lift, keeps them from chattering)
         if terminal.any() and not frozen:
             xr = np.zeros((n, 2))
-            pr.terminal_signs(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
+            co.terminal_signs(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
                               terminal, self.pc_term, xr)
             rev = (terminal & (np.abs(xr[:, 0]) > self.cfg.xr_deadband_m)
                    & (np.abs(xr[:, 1]) < np.abs(xr[:, 0])) & (t - self.t_rev >= self.cfg.dwell_s))
@@ -252,28 +287,25 @@ class NPCController:
         tgt_alt = terminal & (not frozen) & self.cfg.terminal_alpha
         if tgt_alt.any():
             hx = np.zeros(n)
-            pr.terminal_alpha(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
+            co.terminal_alpha(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
                               tgt_alt, self.pc_term, hx)
         self.npred += npred
         self.e_plan = np.where(active, pr.energy(x[:, 0], x[:, 3], self.pc[pr.Q_MU]),
                                self.e_plan)
         self._terminal = terminal
-        # 5. commands
-        self._rates = sim.X[:, [kn.S_DSIGMA, kn.S_DALPHA]]
-        a = self._commands(x, fly)
-        self.steps += 1
-        self.call_ms.append(1e3 * (time.perf_counter() - t0))
-        self.predictions.append(int(npred.sum()))
-        if self.record:
-            self.history.append({
-                "t": float(t[0]), "x": x[0].copy(), "psi_err": float(psi_err[0]),
-                "corridor": float(cor[0]), "sign": float(self.sign[0]),
-                "sigma0": float(self.sigma0[0]), "alpha_f": float(self.alpha_f[0]),
-                "kL": float(self.kL[0]), "kD": float(self.kD[0]),
-                "pred": self.last[0].copy(), "npred": int(npred[0]),
-                "target": tgt[0].copy(),
-                "xr": float(getattr(self, "_xr", np.zeros(1))[0])})
-        return a
+        return npred
+
+    def _record(self, t: np.ndarray, x: np.ndarray, tgt: np.ndarray, psi_err: np.ndarray,
+                cor: np.ndarray, npred: np.ndarray) -> None:
+        """Append episode 0's guidance state to :attr:`history` (``record=True``)."""
+        self.history.append({
+            "t": float(t[0]), "x": x[0].copy(), "psi_err": float(psi_err[0]),
+            "corridor": float(cor[0]), "sign": float(self.sign[0]),
+            "sigma0": float(self.sigma0[0]), "alpha_f": float(self.alpha_f[0]),
+            "kL": float(self.kL[0]), "kD": float(self.kD[0]),
+            "pred": self.last[0].copy(), "npred": int(npred[0]),
+            "target": tgt[0].copy(),
+            "xr": float(getattr(self, "_xr", np.zeros(1))[0])})
 
     def _begin(self, idx: np.ndarray) -> None:
         """Initial internal state of new episodes."""

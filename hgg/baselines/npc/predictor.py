@@ -1,4 +1,4 @@
-"""The NPC's predictor and corrector, compiled with numba and batched over episodes.
+"""The NPC's predictor, compiled with numba: one flight of the guidance law, flown ahead.
 
 **Predictor.** :func:`predict_one` integrates the equations of motion of :mod:`hgg.core`
 (Eq. 1, drag polar, exponential atmosphere, the same functions the kernel calls) from the
@@ -19,15 +19,12 @@ RK4 in time with step ``dt`` (default 10 s); the terminal values are interpolate
 energy between the last two steps. The state vector is (R, theta, phi, V, gamma, psi, sigma,
 alpha).
 
-**Corrector.** :func:`solve_sigma` finds sigma_0 with a safeguarded secant iteration (regula
-falsi, Illinois variant, once a bracket is known) so that the signed range to go at the target
-energy is zero. :func:`correct_batch` runs it for every episode of a batch, and also one
-secant step on ``alpha_f`` (two solves: at ``alpha_f`` and ``alpha_f + d_alpha``) so that the
-altitude at the target energy is the target altitude, which with the energy fixed also makes
-the speed the target speed.
+The corrector that searches over these predictions is :mod:`hgg.baselines.npc.corrector`.
 
-All functions take a constant vector ``pc`` (:func:`hgg.baselines.npc.config.predictor_constants`, the
-columns ``Q_*`` below) and work in SI units and radians.
+All functions take a constant vector ``pc`` (:func:`hgg.baselines.npc.config.predictor_constants`,
+the columns ``Q_*`` below) and work in SI units and radians. :func:`predict_one` is one
+compiled function of about 150 lines and stays whole: split, its loop could be compiled (and
+rounded) differently.
 """
 
 from __future__ import annotations
@@ -35,9 +32,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
 
-from hgg.core._jit import FASTMATH, jit
+from hgg.core._jit import jit
 from hgg.core.aerodynamics import coefficients, lift_drag
 from hgg.core.atmosphere import density
 from hgg.core.constraints import dynamic_pressure, heating_rate
@@ -355,249 +351,3 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
     out[O_OK] = ok
     out[O_XR] = xr
     out[O_HX] = hx
-
-
-@jit
-def _residual(out):  # type: ignore[no-untyped-def]
-    """The corrector's residual: the signed range to go at e_f; a prediction that never
-    reaches e_f (a skip-out) counts as an overshoot of at least 1000 km."""
-    return out[O_S] if out[O_OK] > 0.0 else min(out[O_S], -1.0e6)
-
-
-@jit
-def _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, lo_p, lo_f, hi_p, hi_f, n_max):  # type: ignore[no-untyped-def]
-    """Regula falsi (Illinois variant) on a bracket f(lo_p) < 0 < f(hi_p) of the range to go.
-
-    Returns (best sigma_0, its residual, predictions made)."""
-    tol = pc[Q_TOL]
-    best_p, best_f = (lo_p, lo_f) if abs(lo_f) < abs(hi_f) else (hi_p, hi_f)
-    side = 0
-    n = 0
-    while n < n_max and abs(best_f) >= tol:
-        p2 = lo_p - lo_f * (hi_p - lo_p) / (hi_f - lo_f)
-        predict_one(x0, tlon, tlat, sign0, p2, alpha_f, kL, kD, pc, out)
-        f2 = _residual(out)
-        n += 1
-        if abs(f2) < abs(best_f):
-            best_p, best_f = p2, f2
-        if f2 < 0.0:
-            lo_p, lo_f = p2, f2
-            if side == -1:
-                hi_f *= 0.5
-            side = -1
-        else:
-            hi_p, hi_f = p2, f2
-            if side == 1:
-                lo_f *= 0.5
-            side = 1
-    return best_p, best_f, n
-
-
-@jit
-def _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out):  # type: ignore[no-untyped-def]
-    """Bracket sigma_0 on a grid from the largest bank down (5 deg apart) and refine it.
-
-    The range to go at e_f grows with the bank magnitude except where a shallow bank lets
-    the vehicle skip out (then it never reaches e_f in the prediction's time): scanning
-    from the steep end takes the first sign change, nearest to it and away from the skip
-    region, where long, looping predicted glides make the residual erratic.
-    """
-    smax = pc[Q_SIGMAX]
-    step = 5.0 * math.pi / 180.0
-    p_hi = smax
-    predict_one(x0, tlon, tlat, sign0, p_hi, alpha_f, kL, kD, pc, out)
-    f_hi = _residual(out)
-    n = 1
-    best_p, best_f = p_hi, f_hi
-    p = smax
-    while p > 0.0:
-        p = max(0.0, p - step)
-        predict_one(x0, tlon, tlat, sign0, p, alpha_f, kL, kD, pc, out)
-        f = _residual(out)
-        n += 1
-        if abs(f) < abs(best_f):
-            best_p, best_f = p, f
-        if f_hi > 0.0 and f <= 0.0:
-            bp, bf, m = _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, p, f, p_hi,
-                                  f_hi, 2 * int(pc[Q_ITERS]))
-            n += m
-            if abs(bf) < abs(best_f):
-                best_p, best_f = bp, bf
-            break
-        p_hi, f_hi = p, f
-    return best_p, best_f, n
-
-
-@jit
-def solve_sigma(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out):  # type: ignore[no-untyped-def]
-    """Bank magnitude now, sigma_0 [rad], that zeroes the predicted range to go at the target
-    energy: secant steps from ``guess``, regula falsi (Illinois) once the root is bracketed,
-    sigma_0 kept in [0, pc[Q_SIGMAX]]. A negative ``guess``, or a secant search that ends
-    more than 20 tolerances off, falls back to :func:`_scan`. A prediction that does not
-    reach the target energy (a skip-out) counts as a large overshoot.
-
-    Returns:
-        (sigma_0, residual [m], predictions made); ``out`` holds the prediction at sigma_0.
-    """
-    smax = pc[Q_SIGMAX]
-    tol = pc[Q_TOL]
-    n_it = int(pc[Q_ITERS])
-    n = 0
-    best_p, best_f = 0.0, 1e18
-    if guess >= 0.0:
-        p0 = min(smax, max(0.0, guess))
-        predict_one(x0, tlon, tlat, sign0, p0, alpha_f, kL, kD, pc, out)
-        f0 = _residual(out)
-        n = 1
-        best_p, best_f = p0, f0
-        if abs(f0) >= tol:
-            # range to go at e_f grows with the bank: undershoot (f > 0) asks for less bank
-            p1 = p0 - 0.05 if f0 > 0.0 else p0 + 0.05
-            p1 = min(smax, max(0.0, p1))
-            if p1 == p0:
-                p1 = p0 + 0.05 if p0 <= 0.0 else p0 - 0.05
-            predict_one(x0, tlon, tlat, sign0, p1, alpha_f, kL, kD, pc, out)
-            f1 = _residual(out)
-            n += 1
-            if abs(f1) < abs(best_f):
-                best_p, best_f = p1, f1
-            while n < n_it and abs(best_f) >= tol:
-                if f0 * f1 < 0.0:
-                    lo_p, lo_f, hi_p, hi_f = (p0, f0, p1, f1) if f0 < f1 else (p1, f1, p0, f0)
-                    bp, bf, m = _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out,
-                                          lo_p, lo_f, hi_p, hi_f, n_it - n)
-                    n += m
-                    if abs(bf) < abs(best_f):
-                        best_p, best_f = bp, bf
-                    break
-                df = f1 - f0
-                if df == 0.0:
-                    break
-                p2 = p1 - f1 * (p1 - p0) / df
-                p2 = min(p1 + 0.35, max(p1 - 0.35, p2))
-                p2 = min(smax, max(0.0, p2))
-                if p2 == p1:
-                    break
-                predict_one(x0, tlon, tlat, sign0, p2, alpha_f, kL, kD, pc, out)
-                f2 = _residual(out)
-                n += 1
-                if abs(f2) < abs(best_f):
-                    best_p, best_f = p2, f2
-                p0, f0, p1, f1 = p1, f1, p2, f2
-    if abs(best_f) > 20.0 * tol:
-        sp, sf, m = _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out)
-        n += m
-        if abs(sf) < abs(best_f):
-            best_p, best_f = sp, sf
-    predict_one(x0, tlon, tlat, sign0, best_p, alpha_f, kL, kD, pc, out)
-    n += 1
-    return best_p, best_f, n
-
-
-@jit
-def _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
-    out = np.empty(NO)
-    x0 = X[i]
-    tlon, tlat = TGT[i, 0], TGT[i, 1]
-    s0, _f, n = solve_sigma(x0, tlon, tlat, SIGN[i], SIG0[i], AF[i], KL[i], KD[i], pc, out)
-    for j in range(NO):
-        OUT[i, j] = out[j]
-    SIG0[i] = s0
-    if FULL[i]:
-        # second degree of freedom: one secant step on alpha_f for the target altitude at
-        # e_f, from a second solve at alpha_f + d_alpha (used from the next cycle on)
-        h0 = out[O_H] - pc[Q_HTARG]
-        da = pc[Q_DALPHA]
-        a1 = AF[i] + da if AF[i] + da <= pc[Q_AF_MAX] else AF[i] - da
-        out2 = np.empty(NO)
-        _s1, _f1, n2 = solve_sigma(x0, tlon, tlat, SIGN[i], s0, a1, KL[i], KD[i], pc, out2)
-        n += n2
-        h1 = out2[O_H] - pc[Q_HTARG]
-        dh = h1 - h0
-        if abs(dh) > 1.0 and out2[O_OK] > 0.0:
-            step = -h0 * (a1 - AF[i]) / dh
-            step = min(pc[Q_AF_STEP], max(-pc[Q_AF_STEP], step))
-            AF[i] = min(pc[Q_AF_MAX], max(pc[Q_AF_MIN], AF[i] + step))
-    NPRED[i] = n
-
-
-@jit
-def correct_batch(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
-    """Run the corrector for every active episode of a batch, in place.
-
-    Args:
-        X: (N, 8) navigation states (see :func:`predict_one`).
-        TGT: (N, 2) target longitude, latitude [rad].
-        SIGN: (N,) current bank signs.
-        SIG0: (N,) sigma_0 [rad]: the warm start in, the solution out.
-        AF: (N,) alpha_f [rad], updated by one secant step where ``FULL``.
-        KL, KD: (N,) lift and drag ratio estimates.
-        ACTIVE: (N,) bool, episodes to correct.
-        FULL: (N,) bool, episodes whose alpha_f is also corrected.
-        pc: predictor constants.
-        OUT: (N, NO) the final prediction of each episode.
-        NPRED: (N,) int64, predictions made.
-    """
-    for i in range(X.shape[0]):
-        if ACTIVE[i]:
-            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED)
-
-
-@njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
-def correct_batch_parallel(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
-    """:func:`correct_batch` with the episodes spread over numba's threads (same results)."""
-    for i in prange(X.shape[0]):
-        if ACTIVE[i]:
-            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED)
-
-
-@jit
-def terminal_signs(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, pc, XR):  # type: ignore[no-untyped-def]
-    """Cross-range where the vehicle passes the target [m], predicted with the bank held to
-    the end with its sign kept (XR[:, 0]) and reversed now (XR[:, 1]), for the terminal
-    lateral logic (two predictions per active episode)."""
-    out = np.empty(NO)
-    for i in range(X.shape[0]):
-        if not ACTIVE[i]:
-            continue
-        s = 1.0 if SIGN[i] >= 0.0 else -1.0
-        predict_one(X[i], TGT[i, 0], TGT[i, 1], s, SIG0[i], AF[i], KL[i], KD[i], pc, out, True)
-        XR[i, 0] = out[O_XR]
-        predict_one(X[i], TGT[i, 0], TGT[i, 1], -s, SIG0[i], AF[i], KL[i], KD[i], pc, out,
-                    True)
-        XR[i, 1] = out[O_XR]
-
-
-@jit
-def terminal_alpha(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, pc, HX):  # type: ignore[no-untyped-def]
-    """Terminal altitude control: with the bank magnitude frozen and its sign held, secant
-    steps on alpha_f (which sets the AoA near the end) so that the altitude where the
-    vehicle passes the target is the target altitude. AF is updated in place; HX receives
-    the predicted altitude error there [m]."""
-    out = np.empty(NO)
-    lo, hi = pc[Q_AF_MIN], pc[Q_AF_MAX]
-    for i in range(X.shape[0]):
-        if not ACTIVE[i]:
-            continue
-        s = 1.0 if SIGN[i] >= 0.0 else -1.0
-        a0 = AF[i]
-        predict_one(X[i], TGT[i, 0], TGT[i, 1], s, SIG0[i], a0, KL[i], KD[i], pc, out, True)
-        f0 = out[O_HX] - pc[Q_HTARG]
-        best_a, best_f = a0, f0
-        a1 = a0 + pc[Q_DALPHA] if f0 < 0.0 else a0 - pc[Q_DALPHA]
-        a1 = min(hi, max(lo, a1))
-        for _ in range(3):
-            if abs(best_f) < 0.25 * pc[Q_TOL] or a1 == a0:
-                break
-            predict_one(X[i], TGT[i, 0], TGT[i, 1], s, SIG0[i], a1, KL[i], KD[i], pc, out,
-                        True)
-            f1 = out[O_HX] - pc[Q_HTARG]
-            if abs(f1) < abs(best_f):
-                best_a, best_f = a1, f1
-            if f1 == f0:
-                break
-            a2 = a1 - f1 * (a1 - a0) / (f1 - f0)
-            a2 = min(hi, max(lo, min(a1 + 0.1, max(a1 - 0.1, a2))))
-            a0, f0, a1 = a1, f1, a2
-        AF[i] = best_a
-        HX[i] = best_f
