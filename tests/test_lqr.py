@@ -210,3 +210,54 @@ def test_tracker_runs_any_batch_and_resets() -> None:
     ctl = make_lqr_controller("lat30")
     out, _ = _fly(ctl, "ICV-E", 3, seed=5)
     assert all(np.isfinite(o["miss_m"]) for o in out)
+
+
+def test_transcription_sizes_bounds_and_guess() -> None:
+    """The program on a tiny mesh, without solving it: the number of variables and
+    constraints of two Hermite-Simpson phases plus the linkage, the first guess within the
+    bounds, the initial state and the terminal conditions fixed by the bounds."""
+    from hgg.baselines.lqr.transcription import setup, transcribe
+
+    N = 6
+    P = setup("lat0", N, None)
+    nlp = transcribe(P, 1.0, 1.0, 0.0)
+    per_phase_x = 8 * (N + 1) + 2 * (N + 1) + 2 * N + 1  # Z, W, Wm, T
+    assert sum(int(v.numel()) for v in nlp.xs) == 2 * per_phase_x
+    per_phase_g = 8 * N + 3 * (N + 1) + 3 * N  # defects, path limits at nodes and midpoints
+    assert sum(int(g.numel()) for g in nlp.gs) == 2 * per_phase_g + 8
+    lbx, ubx, x0 = (np.concatenate(a) for a in (nlp.lbx, nlp.ubx, nlp.x_init))
+    assert lbx.shape == ubx.shape == x0.shape == (2 * per_phase_x,)
+    assert np.all(lbx <= x0) and np.all(x0 <= ubx)
+    lbg, ubg = np.concatenate(nlp.lbg), np.concatenate(nlp.ubg)
+    assert lbg.shape == ubg.shape == (2 * per_phase_g + 8,) and np.all(lbg <= ubg)
+    # Z is stored column-major: the first eight numbers are the initial state, fixed.
+    np.testing.assert_array_equal(lbx[:8], ubx[:8])
+    np.testing.assert_allclose(P.x_off + P.x_sc * lbx[:8], P.x0)
+    # Phase 1's last node: altitude, position and speed fixed at the target's.
+    z_end = slice(per_phase_x + 8 * N, per_phase_x + 8 * (N + 1))
+    fixed = lbx[z_end] == ubx[z_end]
+    assert fixed[[kn.S_R, kn.S_THETA, kn.S_PHI, kn.S_V]].all()
+    assert not fixed[[kn.S_GAMMA, kn.S_PSI]].any()
+    # The hold phase has no AoA rate (W rows 1 bounded to zero).
+    w0 = slice(8 * (N + 1), 8 * (N + 1) + 2 * (N + 1))
+    assert np.all(lbx[w0][1::2] == 0.0) and np.all(ubx[w0][1::2] == 0.0)
+
+
+def test_reference_and_tracker_keep_their_names() -> None:
+    """The names split off into model, solution, replay and gains are still reached by the
+    old paths (hgg.baselines.lqr.reference / .tracker, and hgg.lqr.* through compat)."""
+    import importlib
+
+    from hgg.baselines.lqr import gains, model, reference, replay, solution, tracker
+
+    homes = {n: m for m in (model, solution, replay) for n in m.__all__}
+    for name in reference.__all__:
+        obj = getattr(reference, name)
+        if name in homes:
+            assert obj is getattr(homes[name], name)
+    for name in gains.__all__:
+        assert getattr(tracker, name) is getattr(gains, name)
+    old = importlib.import_module("hgg.lqr.reference")
+    assert old.solve_reference is reference.solve_reference
+    with pytest.raises(ValueError, match="unknown method 'x'"):
+        tracker.compute_gains(load_reference("lat0"), method="x")

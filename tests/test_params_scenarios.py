@@ -356,3 +356,61 @@ def test_wide_range_training_scenario_spans_6000_to_9500_km():
     assert 6000.0e3 - 1.0 <= min(d) < 6200.0e3 and 9300.0e3 < max(d) <= 9500.0e3 + 1.0
     with pytest.raises(ParameterError, match="shortest range"):
         get_scenario("Optim", {"range_spread_m": (-8000.0e3, 0.0)})
+
+
+# -- one public home for the parameter classes ---------------------------------------------------
+OLD_PUBLIC_NAMES = (
+    "Earth", "Vehicle", "Actuator", "Mission", "Randomisation", "Simulation", "Reward",
+    "Scenario", "ParameterError", "apply_overrides", "parameter_names", "observation_settings",
+    "observation_size", "observation_size_of", "OBSERVATION_FIELDS", "VELOCITY_ERROR_FRAMES",
+)
+
+
+def test_params_keeps_its_public_names_and_module():
+    """The sections are defined in params_flight / params_episode, but hgg.model.params (and
+    the old path hgg.params) still hands out every name, and each class says it lives there:
+    configs, pickles and error types name that path."""
+    import importlib
+
+    from hgg.model import params
+
+    old = importlib.import_module("hgg.params")
+    for name in OLD_PUBLIC_NAMES:
+        assert name in params.__all__
+        assert getattr(old, name) is getattr(params, name)
+    for cls in (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation, Reward, Scenario,
+                ParameterError):
+        assert cls.__module__ == "hgg.model.params"
+        assert getattr(params, cls.__qualname__) is cls
+
+
+def test_scenario_pickle_names_only_the_public_module():
+    import pickle
+
+    s = get_scenario("MV/SV=10%")
+    blob = pickle.dumps(s)
+    assert b"params_flight" not in blob and b"params_episode" not in blob
+    back = pickle.loads(blob)
+    assert back == s and type(back.simulation) is Simulation
+    err = pickle.loads(pickle.dumps(ParameterError("bad field")))
+    assert isinstance(err, ParameterError) and str(err) == "bad field"
+
+
+def test_path_limits_are_one_fact():
+    """Eq. 8's limits are defined once and are Simulation's defaults, in SI units."""
+    from hgg.model.params import DYN_PRESSURE_MAX_PA, HEATING_MAX_W_M2, LOAD_MAX_MPS2
+
+    assert (HEATING_MAX_W_M2, DYN_PRESSURE_MAX_PA) == (3.0e6, 5.0e4)
+    assert LOAD_MAX_MPS2 == 7 * 9.81
+    sim = Simulation()
+    assert (sim.heating_max_w_m2, sim.dyn_pressure_max_pa, sim.load_max_mps2) == (
+        HEATING_MAX_W_M2, DYN_PRESSURE_MAX_PA, LOAD_MAX_MPS2)
+
+
+def test_observation_size_is_the_kernel_layout():
+    from hgg.model import kernel_layout
+    from hgg.model.params import observation_size
+
+    assert observation_size(Scenario()) == kernel_layout.NOBS == 9
+    rot = Scenario().replace(rotation_inputs=True)
+    assert observation_size(rot) == kernel_layout.NOBS + kernel_layout.NROT == 12

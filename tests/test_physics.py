@@ -506,3 +506,40 @@ def test_kernel_agrees_with_the_current_physics_source(kernel_arrays):
                                       MU, OMEGA)
         got = kn.derivatives(x, p, c, 0.0, 0.0)[:6]
         np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-300)
+
+
+# -- the kernel's array layout --------------------------------------------------------------------
+def test_kernel_layout_is_the_kernels():
+    """kernel.X is kernel_layout.X for every layout name, and the layout module is one of the
+    files hashed into the numba cache folder's name (its numbers are compiled in)."""
+    from pathlib import Path
+
+    from hgg.model import kernel_layout as lay
+
+    for name in lay.__all__:
+        assert getattr(kn, name) is getattr(lay, name), name
+    model_dir = Path(kn.__file__).parent
+    assert Path(lay.__file__).resolve() in {p.resolve() for p in model_dir.glob("kernel*.py")}
+
+
+def test_kernel_layout_columns_are_distinct_and_dense():
+    from hgg.model import kernel_layout as lay
+
+    def cols(prefix: str, skip: tuple[str, ...] = ()) -> list[int]:
+        return sorted(getattr(lay, n) for n in lay.__all__
+                      if n.startswith(prefix) and n not in skip)
+
+    assert cols("S_") == list(range(lay.NX))
+    assert cols("P_") == list(range(lay.NP))
+    assert cols("C_") == list(range(lay.NC))
+    assert cols("A_") == list(range(lay.NA))
+    assert cols("M_") == list(range(lay.NM))
+    # workspace rows: state blocks of NX rows, then the five lane parameters, then scalars
+    scalars = cols("F_", skip=("F_X", "F_XPREV", "F_K", "F_PM"))
+    assert len(set(scalars)) == len(scalars) and scalars[0] == lay.F_PM + 5
+    assert scalars[-1] == lay.NF - 1
+    assert (lay.F_X, lay.F_XPREV, lay.F_K, lay.F_PM) == (0, lay.NX, 2 * lay.NX, 7 * lay.NX)
+    # violation bits are distinct powers of two
+    bits = (lay.VIOL_HEATING, lay.VIOL_DYN_PRESSURE, lay.VIOL_LOAD)
+    assert sorted(bits) == [1, 2, 4]
+    assert len(lay.REASON_NAMES) == lay.REASON_TIMEOUT + 1
