@@ -235,6 +235,6 @@ def max_guidance_steps(s: Scenario) -> int:
     return int(math.ceil(s.mission.max_time_s / s.simulation.guidance_period_s)) + 2
 
 def make_workspace(n: int) -> np.ndarray:
-    """Scratch for :func:`step_batch` with ``n`` episodes: one flat slab of rows ``F_*``
+    """Scratch for :func:`hgg.model.kernel.step_batch` with ``n`` episodes: one flat slab of rows ``F_*``
     per block of W episodes."""
     return np.zeros(((n + W - 1) // W, NF * W))

@@ -5,8 +5,9 @@ integrated, ended and scored. They are reached through :mod:`hgg.model.params`, 
 sections that say what is flown (:mod:`hgg.model.params_flight`).
 
 The path limits of Eq. 8 are defined once, here (:data:`HEATING_MAX_W_M2`,
-:data:`DYN_PRESSURE_MAX_PA`, :data:`LOAD_MAX_MPS2`): they are :class:`Simulation`'s
-defaults, and the results code reads its constraint limits from them.
+:data:`DYN_PRESSURE_MAX_PA`, :data:`LOAD_MAX_MPS2`, also reached through
+:mod:`hgg.model.params`): they are :class:`Simulation`'s defaults, and code that needs the
+paper's limits without a scenario (the results tables and figures) imports them.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ class Simulation:
             ``"enu"`` (default) east, north, up at the vehicle; ``"track"`` along the
             reference track, to its left, up. A policy reads the frame it was trained on, so
             evaluation applies a policy's own frame to every scenario it flies
-            (:func:`observation_settings`).
+            (:func:`hgg.model.params.observation_settings`).
         rotation_inputs: also observe the Earth's rotation: three more elements (9-11), the
             unit vector of the Earth's angular velocity in the frame of elements 0-2
             (``enu``: east, north, up; ``track``: along, left, up), i.e. (0, cos lat, sin lat)

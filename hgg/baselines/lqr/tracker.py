@@ -117,7 +117,8 @@ class LQRController:
 
     Args:
         ref: the reference trajectory.
-        gains: precomputed gains (default: :func:`compute_gains` with Table 9's weights).
+        gains: precomputed gains (default: :func:`~hgg.baselines.lqr.gains.compute_gains` with
+            Table 9's weights).
         name: label in result tables.
     """
 

@@ -49,8 +49,8 @@ class Problem:
         scenario: the mission's scenario (:func:`~hgg.baselines.lqr.model.mission_scenario`).
         episode: its nominal episode (start state, target).
         c: the kernel's constant vector of the scenario.
-        f: ``f(x, u) -> xdot`` and ``g``: ``g(x) -> path quantities`` on CasADi symbols.
-        g: see ``f``.
+        f: the dynamics ``f(x, u) -> xdot`` on CasADi symbols (simulator order).
+        g: the path quantities of Eq. 8, ``g(x) -> (Qdot, q, n)``.
         re: Earth radius [m].
         x_off: (8,) state offset of the scaling (the radius for R, else 0).
         x_sc: (8,) state scale, :data:`X_SCALE`.
