@@ -11,7 +11,7 @@ deterministic for a given machine; they differ from strict IEEE evaluation at ro
 numba checks a cached function against its own source file only, so an edit to
 ``hgg/core/eom.py`` would leave a cached kernel running the old physics. The cache therefore
 lives in a folder named after a hash of every compiled source file (``hgg/core/*.py`` and
-``hgg/model/kernel*.py``): any edit starts a fresh cache. ``NUMBA_CACHE_DIR`` set by the user wins.
+``hgg/model/kernel*.py``, ``hgg/baselines/npc/*.py``): any edit starts a fresh cache. ``NUMBA_CACHE_DIR`` set by the user wins.
 """
 
 from __future__ import annotations
@@ -33,7 +33,11 @@ F = TypeVar("F", bound=Callable[..., Any])
 def _source_hash() -> str:
     pkg = Path(__file__).resolve().parent.parent
     h = hashlib.sha256(numba.__version__.encode())
-    for path in sorted(pkg.joinpath("core").glob("*.py")) + sorted(pkg.joinpath("model").glob("kernel*.py")):
+    # The NPC's compiled functions call each other across its files (filters and corrector use
+    # predictor's), so its folder is hashed too.
+    files = (sorted(pkg.joinpath("core").glob("*.py")) + sorted(pkg.joinpath("model").glob("kernel*.py"))
+             + sorted(pkg.joinpath("baselines", "npc").glob("*.py")))
+    for path in files:
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]

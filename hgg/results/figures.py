@@ -33,6 +33,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from hgg.common.io_utils import atomic_path  # noqa: E402
+from hgg.model.params import (  # noqa: E402
+    DYN_PRESSURE_MAX_PA,
+    HEATING_MAX_W_M2,
+    LOAD_MAX_MPS2,
+)
 
 __all__ = [
     "fig6_accuracy",
@@ -45,7 +50,8 @@ __all__ = [
 ]
 
 R2D = 180.0 / math.pi
-LIMITS = {"heating_kw_m2": 3000.0, "dyn_pressure_pa": 5.0e4, "load_mps2": 7 * 9.81}
+LIMITS = {"heating_kw_m2": HEATING_MAX_W_M2 / 1e3, "dyn_pressure_pa": DYN_PRESSURE_MAX_PA,
+          "load_mps2": LOAD_MAX_MPS2}
 """Eq. 8's limits in the figures' units."""
 
 

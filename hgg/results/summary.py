@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from hgg.model.params import DYN_PRESSURE_MAX_PA, HEATING_MAX_W_M2, LOAD_MAX_MPS2
 from hgg.results import paper
 from hgg.results.display import decimals_like, fmt_number
 from hgg.results.stats import cep, mean_ci, wilson
@@ -46,7 +47,9 @@ __all__ = [
 ]
 
 # Limits used when a frame does not say otherwise: Eq. 8 (heating in kW/m^2).
-DEFAULT_LIMITS: dict[str, float] = {"heating": 3000.0, "load": 7 * 9.81, "dyn_pressure": 5.0e4}
+# Eq. 8's limits, heating in kW/m^2 as the tables print it (3.0e6 / 1e3 is exactly 3000.0)
+DEFAULT_LIMITS: dict[str, float] = {"heating": HEATING_MAX_W_M2 / 1e3, "load": LOAD_MAX_MPS2,
+                                    "dyn_pressure": DYN_PRESSURE_MAX_PA}
 _SCALE = {"heating": 1e-3, "load": 1.0, "dyn_pressure": 1.0}  # CSV units -> table units
 _PEAK = {"heating": "peak_heating_w_m2", "load": "peak_load_mps2",
          "dyn_pressure": "peak_dyn_pressure_pa"}

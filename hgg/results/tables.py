@@ -18,7 +18,14 @@ import pandas as pd
 
 from hgg.common.io_utils import atomic_path
 from hgg.results import paper
-from hgg.results.display import ACC_MD, ACC_TEX, CON_MD, CONSTRAINT_LABEL, display_frame, write_table
+from hgg.results.display import (
+    ACC_MD,
+    ACC_TEX,
+    CON_MD,
+    CONSTRAINT_LABEL,
+    display_frame,
+    write_table,
+)
 from hgg.results.episodes import read_run
 from hgg.results.summary import (
     accuracy_stats,
