@@ -387,12 +387,13 @@ def test_report_sets_rows_of_several_runs_folders_side_by_side_and_trains_nothin
 
 def test_stopping_one_study_does_not_stop_another_in_the_same_runs_folder(tmp_path: Path) -> None:
     """The stop flag belongs to the study that raised it (its pid), not to the runs folder."""
-    from hgg.experiments.study import Job, _job_entry, _stop_file, study
+    from hgg.experiments.study import Job, study
+    from hgg.experiments.study.worker import job_entry, stop_file
 
     cfg = _tiny_config(tmp_path / "tiny.yml")
     runs = tmp_path / "runs"
     runs.mkdir()
-    other = _stop_file(str(runs), 999_999)  # another study in this folder is stopping
+    other = stop_file(str(runs), 999_999)  # another study in this folder is stopping
     other.touch()
     df = study([str(cfg)], [0], episodes=2, out=tmp_path / "s", runs_dir=runs, jobs=1,
                progress=False)
@@ -401,5 +402,5 @@ def test_stopping_one_study_does_not_stop_another_in_the_same_runs_folder(tmp_pa
     mine = tmp_path / "flag"
     mine.touch()
     with pytest.raises(KeyboardInterrupt):
-        _job_entry(Job(str(cfg), 1), str(runs), 2, 0, None, None, stop_flag=str(mine))
+        job_entry(Job(str(cfg), 1), str(runs), 2, 0, None, None, stop_flag=str(mine))
     assert not (runs / "tiny" / "seed_1").exists()

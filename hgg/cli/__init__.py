@@ -6,9 +6,11 @@ A module named in :data:`COMMANDS` provides ``add_arguments(parser)`` and ``run(
 argument, a missing input file: :class:`~hgg.common.errors.UsageError`,
 :class:`~hgg.model.params.ParameterError`, :class:`~hgg.learn.config.ConfigError`) is printed as one
 line, ``hgg <command>: error: <message>``, with exit status 2; a model that cannot be used
-gives ``hgg <command>: refusing the model: <message>`` and exit status 3; Ctrl-C gives
-``hgg <command>: interrupted`` and exit status 130. Anything else is a bug and keeps its
-traceback. ``--debug`` (anywhere on the line) or ``HGG_DEBUG=1`` shows the traceback of
+gives ``hgg <command>: refusing the model: <message>`` and exit status 3; a command whose
+work partly failed (:class:`CommandFailed`, e.g. some jobs of a study) gives
+``hgg <command>: error: <message>`` and its own exit status (1); Ctrl-C gives
+``hgg <command>: interrupted; <what now>`` and exit status 130, where a command module may
+say what now in ``ON_INTERRUPT``. Anything else is a bug and keeps its traceback. ``--debug`` (anywhere on the line) or ``HGG_DEBUG=1`` shows the traceback of
 every error.
 """
 
@@ -33,17 +35,34 @@ from hgg.common.errors import (
 )
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "demo": ("hgg.experiments.demo", "fly the shipped policy on a few episodes and print the metrics"),
+    "demo": ("hgg.cli.demo", "fly the shipped policy on a few episodes and print the metrics"),
     "train": ("hgg.learn.train", "train RecurrentPPO from a zoo-style YAML config"),
     "eval": ("hgg.cli.eval", "evaluate a policy or the LQR on chosen scenarios"),
-    "eval-all": ("hgg.experiments.eval_all", "every Table 6 scenario: Tables 7, 8, 10, 11 and figures"),
-    "eval-lqr": ("hgg.experiments.eval_lqr", "the LQR benchmark: Tables 10 and 11"),
-    "sweep": ("hgg.experiments.sweep", "robustness curves: success and CEP against one parameter"),
-    "study": ("hgg.experiments.study", "train a recipe on several seeds, choose honestly, test every row"),
-    "reference": ("hgg.experiments.reference", "solve the optimal reference trajectories"),
+    "eval-all": ("hgg.cli.eval_all", "every Table 6 scenario: Tables 7, 8, 10, 11 and figures"),
+    "eval-lqr": ("hgg.cli.eval_lqr", "the LQR benchmark: Tables 10 and 11"),
+    "sweep": ("hgg.cli.sweep", "robustness curves: success and CEP against one parameter"),
+    "study": ("hgg.cli.study", "train a recipe on several seeds, choose honestly, test every row"),
+    "reference": ("hgg.cli.reference", "solve the optimal reference trajectories"),
     "figures": ("hgg.results.figures", "regenerate figures from saved results"),
     "tables": ("hgg.results.tables", "regenerate tables and the results page from saved results"),
 }
+
+
+class CommandFailed(Exception):
+    """A command ran and part of its work failed (each failure was reported as it happened).
+
+    Attributes:
+        status: the command's exit status.
+    """
+
+    def __init__(self, message: str, status: int = 1) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+INTERRUPTED = "nothing was written for the unfinished work"
+"""What follows "interrupted" or "terminated" unless the command module says otherwise
+(its ``ON_INTERRUPT``)."""
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -119,6 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     name = argv[0]
     prog = f"hgg {name}"
+    module: Any = None
     try:
         with _sigterm_unwinds():
             module = importlib.import_module(COMMANDS[name][0])
@@ -129,25 +149,33 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         if debug:
             raise
-        print(f"{prog}: interrupted; nothing was written for the unfinished work",
+        print(f"{prog}: interrupted; {getattr(module, 'ON_INTERRUPT', INTERRUPTED)}",
               file=sys.stderr)
         return EXIT_INTERRUPT
     except Terminated as exc:
         if debug:
             raise
-        print(f"{prog}: terminated; nothing was written for the unfinished work",
+        print(f"{prog}: terminated; {getattr(module, 'ON_INTERRUPT', INTERRUPTED)}",
               file=sys.stderr)
         return 128 + exc.signum
     except Exception as exc:
         if debug:
             raise
-        if isinstance(exc, _model_errors()):
-            print(f"{prog}: refusing the model: {_one_line(exc)}", file=sys.stderr)
-            return EXIT_MODEL
-        if isinstance(exc, _usage_errors()):
-            print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
-            return EXIT_USAGE
-        raise
+        return _report(prog, exc)
+
+
+def _report(prog: str, exc: Exception) -> int:
+    """Print an expected error as one line and return its exit status; raise a bug."""
+    if isinstance(exc, _model_errors()):
+        print(f"{prog}: refusing the model: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_MODEL
+    if isinstance(exc, _usage_errors()):
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    if isinstance(exc, CommandFailed):
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return exc.status
+    raise exc
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,11 +13,11 @@ from pathlib import Path
 from typing import Any
 
 from hgg.common.errors import UsageError
-from hgg.model.params import ParameterError
+from hgg.model.params import ParameterError, Scenario
 from hgg.model.scenarios import SCENARIOS, get_scenario
 
-__all__ = ["int_range", "scenario_names", "scenario_name", "parse_overrides", "scenarios_with",
-           "output_folder", "output_file", "input_folder"]
+__all__ = ["int_range", "scenario_names", "scenario_name", "scenario_list", "parse_overrides",
+           "scenarios_with", "output_folder", "output_file", "input_folder"]
 
 
 def int_range(option: str, value: int, low: int, high: int | None = None) -> int:
@@ -30,23 +30,36 @@ def int_range(option: str, value: int, low: int, high: int | None = None) -> int
 
 def scenario_name(option: str, name: str) -> str:
     """A known scenario name, or a UsageError listing the valid ones."""
-    if name not in SCENARIOS:
-        raise UsageError(f"{option}: unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
+    _lookup(option, name)
     return name
 
 
-def scenario_names(option: str, text: str) -> list[str]:
-    """Split a comma-separated scenario list and check every name (at least one)."""
+def _lookup(option: str, name: str) -> Scenario:
+    """The scenario of a name (the one place a command line's scenario name is looked up)."""
+    found = SCENARIOS.get(name)
+    if found is None:
+        raise UsageError(f"{option}: unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
+    return found
+
+
+def scenario_list(option: str, text: str) -> list[Scenario]:
+    """Split a comma-separated scenario list and look every name up (at least one, no
+    repeats); the scenarios are passed on as objects, so that no later stage looks a name
+    up again."""
     names = [s.strip() for s in text.split(",") if s.strip()]
     if not names:
         raise UsageError(f"{option} names no scenario; give comma-separated names from: "
                          f"{', '.join(SCENARIOS)}")
-    for n in names:
-        scenario_name(option, n)
+    found = [_lookup(option, n) for n in names]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise UsageError(f"{option} names {', '.join(dup)} twice")
-    return names
+    return found
+
+
+def scenario_names(option: str, text: str) -> list[str]:
+    """Split a comma-separated scenario list and check every name (at least one)."""
+    return [s.name for s in scenario_list(option, text)]
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
@@ -70,8 +83,9 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def scenarios_with(names: Sequence[str], overrides: dict[str, Any]) -> list[Any]:
-    """The scenarios to fly: names, or Scenario objects when there are overrides.
+def scenarios_with(scenarios: Sequence[str | Scenario], overrides: dict[str, Any]
+                   ) -> list[Scenario]:
+    """The scenarios to fly, as objects, with ``overrides`` applied to each.
 
     Every override is applied and checked here, including a reference profile's file, so
     that a bad ``--set`` is refused before the first episode.
@@ -80,9 +94,9 @@ def scenarios_with(names: Sequence[str], overrides: dict[str, Any]) -> list[Any]
         UsageError: an override the parameters refuse (the message lists the valid names).
     """
     if not overrides:
-        return list(names)
+        return [get_scenario(s) for s in scenarios]
     try:
-        out = [get_scenario(n, overrides) for n in names]
+        out = [get_scenario(s, overrides) for s in scenarios]
         for s in out:
             if s.mission.vref_profile:
                 from hgg.model.vref_profile import load_profile

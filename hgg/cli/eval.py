@@ -13,65 +13,19 @@ from pathlib import Path
 from typing import Any
 
 from hgg.cli import args as checks
-from hgg.common.errors import ModelRefusedError, UsageError
+from hgg.cli.options import add_common_arguments, check_common, eval_kwargs
+from hgg.common.errors import UsageError
 from hgg.common.io_utils import atomic_write_json, provenance
 from hgg.evaluation.benchmark import benchmark
-from hgg.evaluation.chunk import DEFAULT_CHUNK
-from hgg.evaluation.factory import (
-    BENCH_KIND,
-    ControllerSpec,
-    check_controller,
-    check_controller_choice,
-    load_errors,
-)
-from hgg.evaluation.seeds import MAX_USER_SEED, SCENARIO_SEED_STRIDE
+from hgg.evaluation.factory import BENCH_KIND, check_controller_choice
 from hgg.evaluation.writers import evaluate_to_dir
+from hgg.experiments.controllers import build_checked
 from hgg.model.scenarios import TEST_SCENARIOS
 
 __all__ = ["add_common_arguments", "add_arguments", "check_common", "build_checked",
-           "parse_overrides", "run"]
+           "eval_kwargs", "parse_overrides", "run"]
 
 parse_overrides = checks.parse_overrides
-
-
-def add_common_arguments(p: argparse.ArgumentParser, episodes: int) -> None:
-    """Options shared by ``hgg eval``, ``hgg eval-all`` and ``hgg eval-lqr``."""
-    p.add_argument("--episodes", type=int, default=episodes,
-                   help=f"episodes per scenario (1 to {SCENARIO_SEED_STRIDE})")
-    p.add_argument("--seed", type=int, default=0,
-                   help=f"user seed S, 0 to {MAX_USER_SEED} (see hgg.evaluation)")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (1: in-process)")
-    p.add_argument("--backend", choices=("process", "ray"), default="process")
-    p.add_argument("--ray-address", default=None, help="Ray cluster address (backend ray)")
-    p.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK,
-                   help="episodes per batched env")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
-
-
-def check_common(args: argparse.Namespace) -> None:
-    """Check the options of :func:`add_common_arguments` (UsageError on the first bad one)."""
-    checks.int_range("--episodes", args.episodes, 1, SCENARIO_SEED_STRIDE)
-    checks.int_range("--seed", args.seed, 0, MAX_USER_SEED)
-    checks.int_range("--workers", args.workers, 1)
-    checks.int_range("--chunk-size", args.chunk_size, 1)
-
-
-def eval_kwargs(args: argparse.Namespace) -> dict[str, Any]:
-    """The engine options of :func:`add_common_arguments`, as keyword arguments."""
-    return {"workers": args.workers, "backend": args.backend, "progress": not args.no_progress,
-            "chunk_size": args.chunk_size, "ray_address": args.ray_address}
-
-
-def build_checked(spec: ControllerSpec) -> Any:
-    """Build a controller and check it fits the env; a refusal becomes ModelRefusedError."""
-    try:
-        ctrl = spec.build()
-        check_controller(ctrl)
-    except load_errors() as exc:
-        raise ModelRefusedError(str(exc)) from exc
-    except FileNotFoundError as exc:  # e.g. the LQR's reference cache
-        raise ModelRefusedError(str(exc)) from exc
-    return ctrl
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -98,9 +52,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg eval``: check everything, then fly and write the results folder."""
-    names = checks.scenario_names("--scenarios", args.scenarios)
+    # the names are looked up here, once; the engine gets the Scenario objects
+    named = checks.scenario_list("--scenarios", args.scenarios)
     check_common(args)
-    scenarios = checks.scenarios_with(names, checks.parse_overrides(args.set))
+    # Scenario objects; benchmark() annotates names only but passes them on to evaluate()
+    scenarios: list[Any] = checks.scenarios_with(named, checks.parse_overrides(args.set))
     trajectory: str | None = args.trajectory
     if trajectory is not None and trajectory.lower() == "none":
         trajectory = None

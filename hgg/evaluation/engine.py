@@ -17,27 +17,32 @@ from hgg.model.scenarios import TEST_SCENARIOS, get_scenario
 
 __all__ = ["evaluate"]
 
+
 def _chunks(episodes: int, chunk: int) -> list[tuple[int, int]]:
     return [(a, min(chunk, episodes - a)) for a in range(0, episodes, chunk)]
 
 
-def _scenario_names(scenarios: str | Scenario | Sequence[str | Scenario]) -> list[Any]:
+def _resolve(scenarios: str | Scenario | Sequence[str | Scenario]) -> list[Scenario]:
+    """Each scenario as an object: a name is looked up here, once per evaluation.
+
+    Everything below (the chunks, the workers, the seeds) receives the object, so a name is
+    never looked up again; an object flies as given (the seeds follow its name).
+
+    Raises:
+        UnknownScenarioError: a name that is not in :data:`hgg.model.scenarios.SCENARIOS`.
+    """
     if isinstance(scenarios, (str, Scenario)):
         scenarios = [scenarios]
-    out = []
-    for s in scenarios:
-        get_scenario(s)  # fail early on an unknown name
-        out.append(s)
-    return out
+    return [s if isinstance(s, Scenario) else get_scenario(s) for s in scenarios]
 
 
-def _bars(names: list[Any], episodes: int, progress: bool) -> list[Any]:
+def _bars(flown: list[Scenario], episodes: int, progress: bool) -> list[Any]:
     from tqdm.auto import tqdm
 
     return [
-        tqdm(total=episodes, desc=f"{(s if isinstance(s, str) else s.name):>15}", unit="ep",
+        tqdm(total=episodes, desc=f"{s.name:>15}", unit="ep",
              position=k, leave=True, disable=not progress, dynamic_ncols=True)
-        for k, s in enumerate(names)
+        for k, s in enumerate(flown)
     ]
 
 
@@ -85,11 +90,11 @@ def evaluate(
         raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
     if backend not in ("process", "ray"):
         raise ValueError(f"backend must be 'process' or 'ray', got {backend!r}")
-    names = _scenario_names(scenarios)
+    flown = _resolve(scenarios)
     local = controller.build() if isinstance(controller, ControllerSpec) else controller
     check_controller(local)
-    tasks = [(k, s, a, n) for k, s in enumerate(names) for a, n in _chunks(episodes, chunk_size)]
-    bars = _bars(names, episodes, progress)
+    tasks = [(k, s, a, n) for k, s in enumerate(flown) for a, n in _chunks(episodes, chunk_size)]
+    bars = _bars(flown, episodes, progress)
     results: dict[tuple[int, int], list[dict[str, Any]]] = {}
     try:
         if backend == "ray":

@@ -11,19 +11,20 @@ solves the two-phase optimal glide with CasADi and IPOPT, checks it three ways, 
   attitude profile open loop with 5 s held rates;
 * ``lqr``: the same with the LQR tracker closing the loop (the scenario "Ideal-E" moved to
   the mission's latitude).
+
+``hgg reference`` (:mod:`hgg.cli.reference`) checks the options and calls
+:func:`solve_missions`.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from hgg.baselines.lqr.reference import (
-    MISSIONS,
-    MODELS_DIR,
     ode_check,
     reference_path,
     reintegrate,
@@ -31,21 +32,7 @@ from hgg.baselines.lqr.reference import (
     solve_reference,
 )
 
-__all__ = ["add_arguments", "run"]
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``hgg reference``."""
-    parser.add_argument(
-        "--missions", nargs="+", choices=sorted(MISSIONS), default=list(MISSIONS),
-        help="missions to solve (default: all)",
-    )
-    parser.add_argument("--nodes", type=int, default=100, help="collocation intervals per phase")
-    parser.add_argument("--out", type=Path, default=MODELS_DIR, help="cache directory")
-    parser.add_argument("--print-level", type=int, default=0, help="IPOPT print level (0-12)")
-    parser.add_argument(
-        "--no-lqr", action="store_true", help="skip the closed-loop check with the LQR tracker"
-    )
+__all__ = ["solve_missions"]
 
 
 def _lqr_check(path: Path, mission: str) -> dict[str, float]:
@@ -68,17 +55,25 @@ def _lqr_check(path: Path, mission: str) -> dict[str, float]:
             return infos[0]  # type: ignore[no-any-return]
 
 
-def run(args: argparse.Namespace) -> int:
-    """Solve, check and cache each requested mission; 0 on success, 1 if IPOPT failed."""
-    from hgg.cli import args as checks
+def solve_missions(missions: Sequence[str], nodes: int, out: Path, print_level: int = 0,
+                   closed_loop: bool = True) -> int:
+    """Solve, check and cache each mission, printing its lines (see the module docstring).
 
-    checks.int_range("--nodes", args.nodes, 10, 2000)
-    checks.int_range("--print-level", args.print_level, 0, 12)
-    checks.output_folder("--out", args.out)
+    Args:
+        missions: keys of :data:`hgg.baselines.lqr.reference.MISSIONS`.
+        nodes: collocation intervals per phase.
+        out: the cache folder.
+        print_level: IPOPT's print level (0-12).
+        closed_loop: also fly the LQR tracker on each new reference (the ``lqr`` line).
+
+    Returns:
+        0 when every mission was solved, 1 when IPOPT failed on one (the others are still
+        solved and written).
+    """
     status = 0
-    for mission in args.missions:
+    for mission in missions:
         try:
-            ref = solve_reference(mission, nodes=args.nodes, print_level=args.print_level)
+            ref = solve_reference(mission, nodes=nodes, print_level=print_level)
         except RuntimeError as exc:
             print(f"{mission}: {exc}", file=sys.stderr)
             status = 1
@@ -89,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         ref.info["reintegration"] = {
             k: float(sim[k]) for k in ("miss_m", "alt_err_m", "speed_err_mps", "flight_time_s")
         }
-        path = save_reference(ref, reference_path(mission, args.out))
+        path = save_reference(ref, reference_path(mission, out))
         i = ref.info
         print(
             f"{mission}: {i['status']}, {i['iterations']} iterations, IPOPT {i['ipopt_time_s']:.2f} s"
@@ -103,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
             f"{sim['miss_m']:.0f} m, alt {sim['alt_err_m']:+.0f} m, "
             f"speed {sim['speed_err_mps']:+.1f} m/s"
         )
-        if not args.no_lqr:
+        if closed_loop:
             lqr = _lqr_check(path, mission)
             print(
                 f"  lqr (closed loop): miss {lqr['miss_m']:.0f} m, alt {lqr['alt_err_m']:+.0f} m,"

@@ -23,6 +23,8 @@ point of every curve of one controller goes to the engine in one call, so worker
 start once per controller. ``--page`` writes the robustness page (``docs/robustness.md``),
 whose sentences on where success falls below 99 % are computed from the results.
 
+``hgg sweep`` (the options and their checks) is :mod:`hgg.cli.sweep`.
+
 Output folder (written as a unit, :class:`hgg.common.io_utils.ResultsFolder`): ``sweep.csv``
 (:data:`SWEEP_COLUMNS`), ``episodes.csv.gz`` (every episode's :data:`EPISODE_KEEP` columns,
 gzip-compressed: the standard set at 2000 episodes per point is a quarter of a million
@@ -31,11 +33,9 @@ episodes), one figure per curve (``sweep_<param>.png`` and ``.pdf``) and ``prove
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import shutil
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,15 +44,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from hgg.cli import args as checks
-from hgg.cli import eval as evcli
 from hgg.common.errors import UsageError
 from hgg.model.params import ParameterError, Scenario, apply_overrides, parameter_names
 from hgg.model.scenarios import get_scenario
 from hgg.results.stats import cep, wilson
 
 __all__ = ["GROUPS", "STANDARD", "SWEEP_COLUMNS", "SUCCESS_EDGE_PCT", "Curve", "point_stats",
-           "curve_overrides", "EPISODE_KEEP", "sweep", "drop_sentence", "render_page", "add_arguments", "run"]
+           "curve_overrides", "EPISODE_KEEP", "sweep", "drop_sentence", "render_page",
+           "known_parameter", "point_scenarios", "unit_of", "write_folder"]
 
 GROUPS: dict[str, tuple[str, ...]] = {
     "pv": ("lift_var", "drag_var", "density_var"),
@@ -137,7 +136,8 @@ STANDARD: tuple[Curve, ...] = (
 """The standard set of ``make robustness``: the axes Table 7 tests at one or two points."""
 
 
-def _known(param: str) -> bool:
+def known_parameter(param: str) -> bool:
+    """Whether ``param`` can be swept: a parameter of :mod:`hgg.model.params` or a group."""
     return param in GROUPS or param in parameter_names()
 
 
@@ -150,7 +150,7 @@ def curve_overrides(param: str, value: float, fixed: Mapping[str, Any] | None = 
     return out
 
 
-def _point_scenarios(base: Scenario, curve: Curve) -> list[Scenario]:
+def point_scenarios(base: Scenario, curve: Curve) -> list[Scenario]:
     """The scenario of each point; they keep the base's name, hence its episode seeds."""
     out = []
     for v in curve.values:
@@ -202,7 +202,7 @@ def sweep(curves: Sequence[Curve], controllers: Mapping[str, Any], base: str | S
     from hgg.evaluation.engine import evaluate
 
     b = get_scenario(base, base_overrides)
-    points = [(c.param, v, s) for c in curves for v, s in zip(c.values, _point_scenarios(b, c),
+    points = [(c.param, v, s) for c in curves for v, s in zip(c.values, point_scenarios(b, c),
                                                                strict=True)]
     rows, frames = [], []
     for label, ctrl in controllers.items():
@@ -352,7 +352,7 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
         "",
     ]
     for c in curves:
-        unit = _UNITS.get(c.param, " %" if c.scale == 100.0 else "")
+        unit = unit_of(c)
         L += [f"## {c.title[:1].upper() + c.title[1:] if c.title else c.param} (`{c.param}`)",
               ""]
         members = GROUPS.get(c.param)
@@ -388,145 +388,43 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
     return atomic_write_text(page, "\n".join(L).rstrip() + "\n")
 
 
-def _m(x: float) -> str:
-    if not math.isfinite(x):
-        return "–"
-    return f"{x:.0f}" if abs(x) >= 10 else f"{x:.1f}"
+def unit_of(curve: Curve) -> str:
+    """The unit a curve's values are shown in on the page and the terminal (" %", " s"...)."""
+    return _UNITS.get(curve.param, " %" if curve.scale == 100.0 else "")
 
 
-# -- command line ----------------------------------------------------------------------------------
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``hgg sweep``."""
-    p.add_argument("--param", default=None,
-                   help=f"parameter to vary: any --set name, or a group ({', '.join(GROUPS)})")
-    p.add_argument("--values", default=None,
-                   help="comma-separated values in the parameter's units, e.g. 0,0.05,0.1")
-    p.add_argument("--standard", action="store_true",
-                   help="the standard set of curves (make robustness) instead of --param")
-    p.add_argument("--controllers", default="policy,lqr",
-                   help="comma-separated controller kinds (policy, lqr, module:factory, ...)")
-    p.add_argument("--base", default="Optim", help="base scenario (default Optim)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a base-scenario parameter at every point (repeatable)")
-    evcli.add_common_arguments(p, 1000)
-    p.add_argument("--model", default=None, help="policy file (default: the shipped policy)")
-    p.add_argument("--reference", default=None, help="the LQR's reference trajectory")
-    p.add_argument("--out", default=None, help="results folder (sweep.csv, figures)")
-    p.add_argument("--page", default=None, help="also write the robustness page (Markdown)")
+def write_folder(out: str | os.PathLike[str], table: pd.DataFrame, episodes: pd.DataFrame,
+                 curves: Sequence[Curve], record: dict[str, Any], base_name: str
+                 ) -> tuple[Path, dict[str, Path]]:
+    """Write the sweep's results folder as a unit (see the module docstring).
 
+    Args:
+        out: the results folder (replaced as a whole once everything is written).
+        table: the ``sweep.csv`` frame of :func:`sweep`.
+        episodes: its episodes (:data:`EPISODE_KEEP` columns are kept).
+        curves: the curves flown, one figure each.
+        record: the provenance record (``provenance.json``).
+        base_name: the base scenario's name, for the figures' titles.
 
-def _values(text: str) -> tuple[float, ...]:
-    out = []
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        try:
-            v = float(part)
-        except ValueError:
-            raise UsageError(f"--values: {part!r} is not a number") from None
-        if not math.isfinite(v):
-            raise UsageError(f"--values: {part!r} is not a finite number")
-        out.append(v)
-    if not out:
-        raise UsageError("--values names no value; give comma-separated numbers, e.g. 0,0.1")
-    if len(set(out)) != len(out):
-        raise UsageError(f"--values repeats a value: {text}")
-    return tuple(out)
-
-
-def _controller_list(text: str) -> list[str]:
-    kinds = [k.strip() for k in text.split(",") if k.strip()]
-    if not kinds:
-        raise UsageError("--controllers names no controller; e.g. policy,lqr")
-    dup = sorted({k for k in kinds if kinds.count(k) > 1})
-    if dup:
-        raise UsageError(f"--controllers names {', '.join(dup)} twice")
-    return kinds
-
-
-def _curves(args: argparse.Namespace) -> list[Curve]:
-    if args.standard:
-        if args.param is not None or args.values is not None:
-            raise UsageError("--standard flies the standard set; leave out --param and --values")
-        return list(STANDARD)
-    if args.param is None:
-        raise UsageError("give --param NAME and --values V1,V2,... (or --standard)")
-    if not _known(args.param):
-        raise UsageError(f"--param: unknown parameter {args.param!r}; valid: "
-                         f"{', '.join(list(GROUPS) + sorted(parameter_names()))}")
-    if args.values is None:
-        raise UsageError("--values V1,V2,... is required with --param")
-    std = {c.param: c for c in STANDARD}.get(args.param)
-    vals = _values(args.values)
-    if std is not None:  # keep the standard curve's labels, with the values asked for
-        return [Curve(std.param, vals, std.title, std.axis, std.scale)]
-    return [Curve(args.param, vals, args.param, args.param)]
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``hgg sweep``: check every argument, then fly, then write the folder."""
-    from hgg.common.io_utils import ResultsFolder, provenance
-    from hgg.evaluation.factory import check_controller_choice
-
-    curves = _curves(args)
-    checks.scenario_name("--base", args.base)
-    evcli.check_common(args)
-    base_over = checks.parse_overrides(args.set)
-    try:
-        base = get_scenario(args.base, base_over)
-    except ParameterError as exc:
-        raise UsageError(f"--set: {exc}") from None
-    for c in curves:
-        clash = set(GROUPS.get(c.param, (c.param,))) & set(base_over)
-        if clash:
-            raise UsageError(f"--set {', '.join(sorted(clash))}: the sweep sets it at every "
-                             "point")
-        _point_scenarios(base, c)  # every point's parameters are refused here, not later
-    if args.out is None:
-        raise UsageError("--out DIR is required (the results folder to write)")
-    checks.output_folder("--out", args.out)
-    if args.page:
-        checks.output_file("--page", args.page)
-    kinds = _controller_list(args.controllers)
-    paths = {"policy": args.model, "lqr": args.reference}
-    specs = {k: check_controller_choice(k, paths.get(k)) for k in kinds}
-    built = {k: evcli.build_checked(s) for k, s in specs.items()}
-    kw = evcli.eval_kwargs(args)
-    # Workers rebuild a controller from its spec; in-process runs use the one built here.
-    ctrls = {k: (specs[k] if (args.workers > 1 or args.backend == "ray") else built[k])
-             for k in kinds}
-
-    t0 = time.perf_counter()
-    table, episodes = sweep(curves, ctrls, base, args.episodes, args.seed, **kw)
-    wall = time.perf_counter() - t0
-    from hgg.common.io_utils import atomic_path
-    from hgg.evaluation.factory import controller_provenance
+    Returns:
+        (the folder's final path, parameter -> its PNG figure inside that folder).
+    """
+    from hgg.common.io_utils import ResultsFolder, atomic_path
     from hgg.evaluation.writers import write_csv
 
-    models = {k: controller_provenance(built[k], specs[k]).get("model_path") for k in kinds}
-    record = provenance(label="sweep", base=args.base, base_overrides=base_over,
-                        curves=[{"param": c.param, "values": list(c.values),
-                                 "fixed": dict(c.fixed)} for c in curves],
-                        controllers=kinds, models=models, episodes_per_point=args.episodes,
-                        seed=args.seed, workers=args.workers, backend=args.backend,
-                        chunk_size=args.chunk_size, wall_time_s=round(wall, 3))
-    with ResultsFolder(args.out) as folder:
+    with ResultsFolder(out) as folder:
         write_csv(table, folder.path / "sweep.csv")
         with atomic_path(folder.path / "episodes.csv.gz") as tmp:
             episodes[list(EPISODE_KEEP)].to_csv(tmp, index=False, lineterminator="\n",
                                                 compression="gzip")
         figs = {}
         for c in curves:
-            figs[c.param] = figure(table, c, folder.path / f"sweep_{c.param}", args.base)[0]
+            figs[c.param] = figure(table, c, folder.path / f"sweep_{c.param}", base_name)[0]
         dest = folder.commit(record)
-    if args.page:
-        final = {k: dest / p.name for k, p in figs.items()}
-        print(f"wrote {render_page(table, curves, args.page, final, record)}")
-    for c in curves:
-        unit = _UNITS.get(c.param, " %" if c.scale == 100.0 else "")
-        for k in kinds:
-            print(f"{c.param}: {drop_sentence(table, c, k, unit=unit)}")
-    print(f"hgg sweep: {len(table)} points x {args.episodes} episodes in {wall:.0f} s; "
-          f"wrote {dest / 'sweep.csv'}")
-    return 0
+    return dest, {k: dest / p.name for k, p in figs.items()}
+
+
+def _m(x: float) -> str:
+    if not math.isfinite(x):
+        return "–"
+    return f"{x:.0f}" if abs(x) >= 10 else f"{x:.1f}"
