@@ -22,7 +22,7 @@ import pandas as pd
 from hgg.baselines.npc.config import NPCConfig
 from hgg.baselines.npc.controller import NPCController
 from hgg.evaluation.engine import evaluate
-from hgg.results import paper, tables
+from hgg.results import paper, summary
 
 __all__ = ["run_npc", "accuracy_rows", "constraint_rows", "main"]
 
@@ -67,7 +67,7 @@ def accuracy_rows(sources: dict[str, pd.DataFrame], scenarios: Sequence[str],
     head = ("| Case | Source | n | Success % (95 % CI) | Violation % | Miss μ (m) | Miss max "
             "| \\|Alt err\\| μ (m) | \\|Alt err\\| max | \\|V err\\| μ (m/s) |")
     lines = [head, "|" + "---|" * 10]
-    stats = {k: tables.accuracy_stats(v) for k, v in sources.items() if not v.empty}
+    stats = {k: summary.accuracy_stats(v) for k, v in sources.items() if not v.empty}
     for s in scenarios:
         for name, st in stats.items():
             if s not in st.index:
@@ -97,7 +97,7 @@ def constraint_rows(sources: dict[str, pd.DataFrame], scenario: str) -> str:
     for name, df in sources.items():
         if df.empty or scenario not in set(df["scenario"]):
             continue
-        c = tables.constraint_stats(df, scenario)
+        c = summary.constraint_stats(df, scenario)
         for q, r in c.iterrows():
             lines.append(f"| {name} | {names[str(q)]} | {r['mean']:.1f} | {r['sd']:.1f} | "
                          f"{r['max']:.1f} | {r['limit']:.1f} | {r['over_limit_pct']:.2f} |")

@@ -71,7 +71,7 @@ _INTRO = [
 ]
 
 
-def _md(frame: pd.DataFrame, rename: Mapping[str, Any], index_names: Sequence[str]) -> str:
+def markdown(frame: pd.DataFrame, rename: Mapping[str, Any], index_names: Sequence[str]) -> str:
     """A frame as a Markdown table, its numbers printed as the paper prints them."""
     return display_frame(frame, rename, index_names).to_markdown(index=False,
                                                                  disable_numparse=True)
@@ -90,20 +90,20 @@ def _accuracy_lines(frame: pd.DataFrame, index_names: Sequence[str]) -> list[str
     """
     lead = [c for c in PAGE_ACCURACY_COLUMNS if c in frame.columns]
     rest = [c for c in frame.columns if c not in lead]
-    lines = [_md(frame[lead], ACC_MD, index_names), ""]
+    lines = [markdown(frame[lead], ACC_MD, index_names), ""]
     more = frame[rest].dropna(how="all")
     if rest and not more.empty:
         names = ", ".join(ACC_MD.get(c, c) for c in display_columns(rest))
-        lines += _details(f"More columns: {names}", _md(more, ACC_MD, index_names))
+        lines += _details(f"More columns: {names}", markdown(more, ACC_MD, index_names))
     return lines
 
 
 def _constraint_lines(table: pd.DataFrame, con: pd.DataFrame) -> list[str]:
     """A constraint table (all time steps, the paper's columns and n), peaks in details."""
-    return [_md(table.rename(index=CONSTRAINT_LABEL, level=0), CON_MD, ("Constraint", "Source")),
+    return [markdown(table.rename(index=CONSTRAINT_LABEL, level=0), CON_MD, ("Constraint", "Source")),
             "",
             *_details("Per-episode peaks",
-                      _md(con[PEAK_COLUMNS].rename(index=CONSTRAINT_LABEL), CON_MD,
+                      markdown(con[PEAK_COLUMNS].rename(index=CONSTRAINT_LABEL), CON_MD,
                           ("Constraint",)))]
 
 
