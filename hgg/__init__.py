@@ -14,20 +14,16 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
-
 from hgg.common import compat
+from hgg.envs.registration import ENV_ID, register
 from hgg.model.params import ParameterError, Scenario
 from hgg.model.scenarios import SCENARIOS, UnknownScenarioError, get_scenario
 
 __version__ = "0.1.0"
-ENV_ID = "hgg/HypersonicGlide-v0"
-"""The Gymnasium id of the glide env (written here only; hgg.envs re-exports it)."""
 
 compat.install()  # old module paths (hgg.policies, ...) still import: saved zips name them
 
-if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="hgg.envs:make_env")
+register()
 
 
 def __getattr__(name: str) -> Any:

@@ -1,33 +1,34 @@
-"""Environments: the Gymnasium env, its randomisation wrappers, and the batched VecEnv."""
+"""Environments: the Gymnasium env, its randomisation wrappers, and the batched VecEnv.
+
+* :mod:`~hgg.envs.glide`: :class:`GlideEnv`, the Gymnasium env ``hgg/HypersonicGlide-v0``;
+* :mod:`~hgg.envs.wrappers`: domain randomisation, one wrapper per job;
+* :mod:`~hgg.envs.vec`: :class:`GlideVecEnv`, the batched SB3 ``VecEnv`` for training and
+  evaluation (the same kernel as the Gymnasium env);
+* :mod:`~hgg.envs.registration`: the env id and :func:`make_env`, the registry's factory;
+* :mod:`~hgg.envs.controller`: the :class:`~hgg.envs.controller.Controller` protocol.
+
+The env classes load on first use, so that ``import hgg`` (which registers the env) and
+code that only needs the protocol do not load the compiled kernel.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+import importlib
+from typing import TYPE_CHECKING, Any
 
-import gymnasium as gym
-import numpy as np
+from hgg.envs.registration import ENV_ID, make_env
 
-from hgg import ENV_ID
-from hgg.envs.glide import GlideEnv
-from hgg.envs.vec import GlideVecEnv
-from hgg.envs.wrappers import WRAPPER_FOR
-from hgg.model.params import Scenario
-from hgg.model.randomisation import randomisers
+if TYPE_CHECKING:
+    from hgg.envs.glide import GlideEnv
+    from hgg.envs.vec import GlideVecEnv
 
 __all__ = ["GlideEnv", "GlideVecEnv", "make_env", "ENV_ID"]
 
-def make_env(
-    scenario: str | Scenario = "Optim",
-    overrides: Mapping[str, Any] | None = None,
-    enforce_constraints: bool | None = None,
-) -> gym.Env[np.ndarray, np.ndarray]:
-    """A :class:`GlideEnv` wrapped in the randomisation wrappers its scenario switches on.
+_HOME = {"GlideEnv": "hgg.envs.glide", "GlideVecEnv": "hgg.envs.vec"}
 
-    This is the entry point of ``hgg/HypersonicGlide-v0``; arguments as for
-    :class:`GlideEnv`.
-    """
-    env: gym.Env[np.ndarray, np.ndarray] = GlideEnv(scenario, overrides, enforce_constraints)
-    for sampler in randomisers(env.unwrapped.scenario):  # type: ignore[attr-defined]
-        env = WRAPPER_FOR[sampler](env)
-    return env
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'hgg.envs' has no attribute {name!r}")
+    return getattr(importlib.import_module(home), name)
