@@ -13,10 +13,11 @@ the custom-scalars layout of :func:`layout` into the run's event files, so Tenso
 
 During training it adds the few tags those charts need and nothing else logs: the miss
 margins (mean -+ sd, of the rollout's episodes and of each check), the path-constraint limits
-of the training scenario, and the servo's KL target. After each check of a
-:class:`~callbacks.evaluation.DeterministicEvalCallback` it draws the episodes that check
-flew (kept as its ``last_infos``) as the Fig. 6 scatter and error histograms, logged as an
-image (``eval/fig6_accuracy``).
+of the training scenario, and the servo's KL target. Each check of a
+:class:`~callbacks.evaluation.DeterministicEvalCallback` is handed to it
+(:meth:`DashboardCallback.add_check`); with a drawing function it draws the episodes that
+check flew as the Fig. 6 scatter and error histograms, logged as an image
+(``eval/fig6_accuracy``).
 
 ``python -m callbacks.dashboard --logdir runs`` (``make tensorboard``) starts TensorBoard with
 the Custom Scalars tab first, so that it opens on the Mission view.
@@ -25,11 +26,13 @@ the Custom Scalars tab first, so that it opens on the Mission view.
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+
+from callbacks.check_flight import Check
 
 __all__ = ["DashboardCallback", "layout", "LIMIT_TAGS", "plugin_order", "main"]
 
@@ -117,28 +120,33 @@ def _figure_image(fig: Any) -> np.ndarray:
 class DashboardCallback(BaseCallback):
     """Write the dashboard's layout and the extra tags its charts need (module docstring).
 
+    It reads no other callback: what it draws is handed to it. ``hgg train`` passes the KL
+    servo's target and the Fig. 6 drawing function, and adds :meth:`add_check` to each
+    :class:`~callbacks.evaluation.DeterministicEvalCallback`'s ``check_listeners``.
+
     Args:
-        siblings: the run's other callbacks; the checks of each
-            :class:`~callbacks.evaluation.DeterministicEvalCallback` among them get a Fig. 6
-            image, and a :class:`~callbacks.kl_servo.KLServoCallback`'s target is logged.
-            Place this callback after them, so it sees each check once it is done.
-        scatter: log the Fig. 6 image of each check's episodes after the check.
+        kl_target: the KL servo's target, logged as ``servo/kl_target`` at every rollout
+            (None: no servo, nothing logged).
+        figure: draws a check's episodes as the paper's Fig. 6:
+            ``figure(episodes, scenario_name, title) -> matplotlib Figure``, ``episodes`` a
+            DataFrame with columns ``miss_north_m``, ``miss_east_m``, ``alt_err_m``,
+            ``speed_err_mps`` and ``scenario``. None: no image.
         verbose: SB3 verbosity.
     """
 
-    def __init__(self, siblings: Sequence[Any] = (), scatter: bool = True,
+    def __init__(self, kl_target: float | None = None,
+                 figure: Callable[[Any, str, str], Any] | None = None,
                  verbose: int = 0) -> None:
         super().__init__(verbose)
-        self.siblings = list(siblings)
-        self.scatter = bool(scatter)
-        self._seen: dict[int, int] = {}
+        self.kl_target = None if kl_target is None else float(kl_target)
+        self.figure = figure
+        self._checks: list[Check] = []
         self.layout_written = False
         self.images = 0
 
-    def _evals(self) -> list[Any]:
-        from callbacks.evaluation import DeterministicEvalCallback
-
-        return [c for c in self.siblings if isinstance(c, DeterministicEvalCallback)]
+    def add_check(self, check: Check) -> None:
+        """Take a finished check; it is logged at the end of the rollout it ended."""
+        self._checks.append(check)
 
     def _init_callback(self) -> None:
         w = _writer(self.logger)
@@ -146,8 +154,6 @@ class DashboardCallback(BaseCallback):
             w.add_custom_scalars(layout())
             w.flush()
             self.layout_written = True
-        for cb in self._evals():
-            self._seen[id(cb)] = len(cb.history)
 
     def _on_step(self) -> bool:
         return True
@@ -173,37 +179,29 @@ class DashboardCallback(BaseCallback):
         if mean is not None and sd is not None:
             rec("episode/miss_m_lo", float(mean) - float(sd), exclude=_ONLY_TB)
             rec("episode/miss_m_hi", float(mean) + float(sd), exclude=_ONLY_TB)
-        from callbacks.kl_servo import KLServoCallback
-
-        for cb in self.siblings:
-            if isinstance(cb, KLServoCallback):
-                rec("servo/kl_target", cb.kl_target, exclude=_ONLY_TB)
-                break
-        for cb in self._evals():
-            n = len(cb.history)
-            if n == self._seen.get(id(cb), 0):
-                continue
-            self._seen[id(cb)] = n
-            s = cb.history[-1]
+        if self.kl_target is not None:
+            rec("servo/kl_target", self.kl_target, exclude=_ONLY_TB)
+        checks, self._checks = self._checks, []
+        for check in checks:
+            s = check.summary
             rec("eval/miss_lo_m", s["miss_mean_m"] - s["miss_std_m"], exclude=_ONLY_TB)
             rec("eval/miss_hi_m", s["miss_mean_m"] + s["miss_std_m"], exclude=_ONLY_TB)
-            if self.scatter:
-                self._log_scatter(cb)
+            if self.figure is not None:
+                self._log_scatter(check)
 
-    def _log_scatter(self, cb: Any) -> None:
-        """Log Fig. 6 of the episodes the check just flew, as an image."""
+    def _log_scatter(self, check: Check) -> None:
+        """Log Fig. 6 of the episodes the check flew, as an image."""
         import pandas as pd
         from stable_baselines3.common.logger import Image
 
-        from hgg.results.figures import fig6_figure
-
-        infos = cb.last_infos
+        assert self.figure is not None
+        infos = check.infos
         df = pd.DataFrame({k: [i[k] for i in infos] for k in
                            ("miss_north_m", "miss_east_m", "alt_err_m", "speed_err_mps")})
-        name = getattr(cb.scenario, "name", str(cb.scenario))
-        df["scenario"] = name
-        img = _figure_image(fig6_figure(df, name, f"Check at {self.num_timesteps:,} steps:"))
-        self.logger.record("eval/fig6_accuracy", Image(img, "HWC"), exclude=_ONLY_TB)
+        df["scenario"] = check.scenario
+        fig = self.figure(df, check.scenario, f"Check at {self.num_timesteps:,} steps:")
+        self.logger.record("eval/fig6_accuracy", Image(_figure_image(fig), "HWC"),
+                           exclude=_ONLY_TB)
         self.images += 1
 
 

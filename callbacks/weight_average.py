@@ -95,7 +95,7 @@ class PolicyAverage:
 
     def save(self, path: str | Path) -> None:
         """Write the average to ``path`` (atomically: a kill leaves the old file or the new)."""
-        from hgg.common.io_utils import atomic_path
+        from hgg.common.atomic import atomic_path
 
         with atomic_path(path) as tmp:
             torch.save({"decay": self.decay, "after_steps": self.after_steps,

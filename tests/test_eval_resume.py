@@ -84,7 +84,7 @@ def test_a_clean_resume_changes_nothing(tmp_path: Path) -> None:
 
 
 def test_read_jsonl_skips_blank_and_cut_lines(tmp_path: Path) -> None:
-    from hgg.common.io_utils import read_jsonl
+    from hgg.common.atomic import read_jsonl
 
     assert read_jsonl(tmp_path / "missing.jsonl") == []
     log = tmp_path / "log.jsonl"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hgg.common.io_utils import provenance
+from hgg.common.provenance import provenance
 from hgg.common.repo import REPO_ROOT, git_state, relativise, repo_relative
 
 ROOT = Path(__file__).resolve().parent.parent

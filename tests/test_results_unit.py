@@ -12,8 +12,9 @@ import pandas as pd
 import pytest
 
 from hgg.cli import main as cli_main
-from hgg.common import io_utils
-from hgg.common.io_utils import ResultsFolder, atomic_write_text
+from hgg.common import results_folder as io_utils
+from hgg.common.atomic import atomic_write_text
+from hgg.common.results_folder import ResultsFolder
 
 
 def _eval(out, *extra):

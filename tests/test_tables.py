@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from hgg.cli import main as cli_main
-from hgg.common.io_utils import atomic_path, atomic_write_text
+from hgg.common.atomic import atomic_path, atomic_write_text
 from hgg.evaluation import EPISODE_COLUMNS
 from hgg.results import paper, tables
 

@@ -355,13 +355,13 @@ def sigterm_in_the_save(monkeypatch):
 
     import hgg.learn.train as tr
 
-    real = tr._log_hparams
+    real = tr.log_hparams
 
     def log_then_sigterm(*args, **kwargs):
         signal.raise_signal(signal.SIGTERM)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(tr, "_log_hparams", log_then_sigterm)
+    monkeypatch.setattr(tr, "log_hparams", log_then_sigterm)
 
 
 def test_a_second_stop_while_the_run_saves_does_not_cut_the_save_short(tmp_path,

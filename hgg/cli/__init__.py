@@ -34,7 +34,7 @@ from hgg.common.errors import (
 
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("hgg.experiments.demo", "fly the shipped policy on a few episodes and print the metrics"),
-    "train": ("hgg.learn.train", "train RecurrentPPO from a zoo-style YAML config"),
+    "train": ("hgg.cli.train", "train RecurrentPPO from a zoo-style YAML config"),
     "eval": ("hgg.cli.eval", "evaluate a policy or the LQR on chosen scenarios"),
     "eval-all": ("hgg.experiments.eval_all", "every Table 6 scenario: Tables 7, 8, 10, 11 and figures"),
     "eval-lqr": ("hgg.experiments.eval_lqr", "the LQR benchmark: Tables 10 and 11"),

@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from hgg.cli import args as checks
+from hgg.common.atomic import atomic_write_json
 from hgg.common.errors import ModelRefusedError, UsageError
-from hgg.common.io_utils import atomic_write_json, provenance
+from hgg.common.provenance import provenance
 from hgg.evaluation.benchmark import benchmark
 from hgg.evaluation.chunk import DEFAULT_CHUNK
 from hgg.evaluation.factory import (

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from hgg.common.errors import ModelRefusedError, UsageError
-from hgg.common.io_utils import file_digest
+from hgg.common.provenance import file_digest
 
 __all__ = ["OBS_DIM", "BENCH_KIND", "ControllerSpec", "ModelMismatchError", "build_controller",
            "check_controller", "check_controller_choice", "load_errors",

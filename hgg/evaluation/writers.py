@@ -17,7 +17,9 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.common.io_utils import ResultsFolder, atomic_path, provenance, write_provenance
+from hgg.common.atomic import atomic_path
+from hgg.common.provenance import provenance
+from hgg.common.results_folder import ResultsFolder, write_provenance
 from hgg.evaluation.chunk import DEFAULT_CHUNK
 from hgg.evaluation.engine import evaluate
 from hgg.evaluation.factory import ControllerSpec, controller_provenance

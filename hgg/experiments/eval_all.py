@@ -27,7 +27,8 @@ from pathlib import Path
 from hgg.cli import args as checks
 from hgg.cli import eval as evcli
 from hgg.common.errors import UsageError
-from hgg.common.io_utils import ResultsFolder, provenance
+from hgg.common.provenance import provenance
+from hgg.common.results_folder import ResultsFolder
 from hgg.evaluation.factory import check_controller_choice
 from hgg.evaluation.writers import evaluate_to_dir
 from hgg.model.scenarios import LQR_SCENARIOS, TEST_SCENARIOS

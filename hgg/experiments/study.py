@@ -42,8 +42,8 @@ from typing import Any
 
 import pandas as pd
 
+from hgg.common.atomic import read_jsonl
 from hgg.common.interrupts import signals_deferred
-from hgg.common.io_utils import read_jsonl
 
 __all__ = ["STUDY_COLUMNS", "TARGETS", "add_arguments", "parse_seeds", "render_page", "run",
            "run_job", "study"]
@@ -185,7 +185,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
     import json
 
     from hgg import evaluation as ev
-    from hgg.common.io_utils import atomic_path
+    from hgg.common.atomic import atomic_path
     from hgg.model.scenarios import TEST_SCENARIOS, VALIDATION_SCENARIOS
     from hgg.results.tables import accuracy_stats
 
@@ -319,7 +319,7 @@ def _is_done(done: pd.DataFrame, job: Job) -> bool:
 
 
 def _write(out: Path, df: pd.DataFrame, configs: Sequence[str], note: str | None = None) -> None:
-    from hgg.common.io_utils import atomic_path, atomic_write_text
+    from hgg.common.atomic import atomic_path, atomic_write_text
 
     # rows of older studies may lack the later columns: they stay empty
     df = df.reindex(columns=list(STUDY_COLUMNS)).sort_values(["config", "seed"], kind="stable")

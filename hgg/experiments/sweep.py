@@ -320,7 +320,7 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
 
     The figures are copied into ``figures/`` beside the page.
     """
-    from hgg.common.io_utils import atomic_path, atomic_write_text
+    from hgg.common.atomic import atomic_path, atomic_write_text
 
     page = Path(page)
     fig_dir = page.parent / "figures"
@@ -466,7 +466,8 @@ def _curves(args: argparse.Namespace) -> list[Curve]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hgg sweep``: check every argument, then fly, then write the folder."""
-    from hgg.common.io_utils import ResultsFolder, provenance
+    from hgg.common.provenance import provenance
+    from hgg.common.results_folder import ResultsFolder
     from hgg.evaluation.factory import check_controller_choice
 
     curves = _curves(args)
@@ -500,7 +501,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     table, episodes = sweep(curves, ctrls, base, args.episodes, args.seed, **kw)
     wall = time.perf_counter() - t0
-    from hgg.common.io_utils import atomic_path
+    from hgg.common.atomic import atomic_path
     from hgg.evaluation.factory import controller_provenance
     from hgg.evaluation.writers import write_csv
 

@@ -32,7 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from hgg.common.io_utils import atomic_path  # noqa: E402
+from hgg.common.atomic import atomic_path  # noqa: E402
 
 __all__ = [
     "fig6_accuracy",

@@ -45,7 +45,8 @@ from hgg.cli import args as checks
 
 from hgg.results import paper
 from hgg.common.errors import UsageError
-from hgg.common.io_utils import PROVENANCE_NAME, atomic_path, atomic_write_text
+from hgg.common.atomic import atomic_path, atomic_write_text
+from hgg.common.results_folder import PROVENANCE_NAME
 from hgg.results.stats import cep, mean_ci, wilson
 
 __all__ = [
