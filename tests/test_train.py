@@ -47,6 +47,10 @@ def test_smoke_run_writes_its_provenance(smoke_run) -> None:
     assert smoke_run["timesteps"] == 2048
     meta = json.loads((run / "meta.json").read_text())
     assert meta["seed"] == 3 and meta["versions"]["torch"] and meta["segments"][0]["env_seed"] == 3000
+    # one package list for a run's meta.json and a results folder's provenance.json
+    from hgg.common.provenance import PACKAGES, provenance
+
+    assert set(meta["versions"]) == {"python", *PACKAGES} == set(provenance()["versions"])
     # the code that ran: commit and dirty flag, for the run and for each segment
     assert len(meta["git_commit"]) == 40 and isinstance(meta["git_dirty"], bool)
     assert meta["segments"][0]["git_commit"] == meta["git_commit"]
@@ -402,3 +406,76 @@ def test_a_stop_while_a_finished_run_saves_comes_after_its_final_model(tmp_path,
     meta = json.loads((run / "meta.json").read_text())
     assert meta["segments"][0]["interrupted"] is False  # finished, and said so
     assert (run / "final_model.zip").is_file()
+
+
+# -- refused before training -------------------------------------------------------------------
+def _with_check(tmp_path: Path, n_timesteps: int, **check) -> Path:
+    return small_main_config(tmp_path / "late.yml", [
+        {"callbacks.evaluation.DeterministicEvalCallback": {"n_episodes": 2, "verbose": 0,
+                                                            **check}}],
+        n_timesteps=n_timesteps)
+
+
+def test_a_config_whose_first_check_comes_after_training_is_refused(tmp_path) -> None:
+    from hgg.learn.config import ConfigError
+    from hgg.learn.train import train
+
+    # 1000 steps are two rollouts of 512: training ends at 1024, the first check is at 2048
+    cfg = _with_check(tmp_path, 1000, eval_freq=2048)
+    with pytest.raises(ConfigError, match=r"n_timesteps 1000 is below the first check at 2048 "
+                                          r"steps \(DeterministicEvalCallback eval_freq 2048"):
+        train(cfg, seed=0, runs_dir=tmp_path / "runs", progress=False)
+    assert not (tmp_path / "runs").exists()  # refused before the run folder was made
+    # --n-timesteps counts, and so does the callback's default eval_freq (500,000)
+    with pytest.raises(ConfigError, match="first check at 500000 steps"):
+        train(_with_check(tmp_path, 2048), seed=0, n_timesteps=400_000,
+              runs_dir=tmp_path / "runs", progress=False)
+
+
+def test_a_check_at_the_last_rollout_is_enough(tmp_path) -> None:
+    from hgg.learn.build import check_a_best_can_be_kept
+    from hgg.learn.config import load_config
+
+    # training runs whole rollouts: 1000 steps end at 1024, where a 1024-step check is due
+    check_a_best_can_be_kept(load_config(_with_check(tmp_path, 1000, eval_freq=1024)), 1000, "c")
+    check_a_best_can_be_kept(load_config(_small_config(tmp_path, callback=None)), 10, "c")
+
+
+def test_cli_reports_a_config_that_keeps_no_best_policy(tmp_path, capsys) -> None:
+    from hgg.cli import main
+
+    cfg = _with_check(tmp_path, 1000, eval_freq=2048)
+    assert main(["train", "--config", str(cfg), "--runs-dir", str(tmp_path / "runs"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hgg train: error: ") and "no best/ policy would be kept" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--resume", "nowhere"], "not a run folder"),
+    (["--seed", "900"], "seed must be in [0, 900)"),
+])
+def test_cli_reports_a_bad_run_or_seed_in_one_line(tmp_path, capsys, args, words) -> None:
+    from hgg.cli import main
+
+    cfg = _small_config(tmp_path, callback=None)
+    argv = ["train", "--runs-dir", str(tmp_path / "runs"), "--no-progress", *args]
+    if "--resume" not in args:
+        argv += ["--config", str(cfg)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hgg train: error: ") and words in err, err
+
+
+def test_a_resumed_run_without_checkpoints_is_refused(tmp_path) -> None:
+    from hgg.learn.run_folder import RunFolderError
+    from hgg.learn.train import train
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "meta.json").write_text(json.dumps({"seed": 0, "n_timesteps": 1024, "segments": []}))
+    (run / "config.yml").write_text(_small_config(tmp_path, callback=None).read_text())
+    with pytest.raises(FileNotFoundError, match="no checkpoints to resume from") as err:
+        train(None, resume=run, progress=False)
+    assert isinstance(err.value, RunFolderError)  # a usage error for hgg.cli.main

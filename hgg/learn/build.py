@@ -114,7 +114,7 @@ def _eval_freq(cls: type, kwargs: dict[str, Any]) -> int:
     """A check callback's ``eval_freq``: as configured, else its constructor's default."""
     if "eval_freq" in kwargs:
         return int(kwargs["eval_freq"])
-    return int(inspect.signature(cls.__init__).parameters["eval_freq"].default)
+    return int(inspect.signature(cls).parameters["eval_freq"].default)
 
 
 def check_a_best_can_be_kept(cfg: Any, n_timesteps: int, config: str | Path) -> None:

@@ -236,20 +236,8 @@ def _callbacks(value: Any, src: str) -> list[tuple[str, type, dict[str, Any]]]:
     return out
 
 
-def parse_config(
-    data: Any, env_id: str = DEFAULT_ENV_ID, source: str = "<config>"
-) -> TrainConfig:
-    """Check a loaded YAML document and build a :class:`TrainConfig`.
-
-    Args:
-        data: the parsed YAML (a mapping from env id to settings).
-        env_id: which block to use (falls back to a ``default`` block).
-        source: file name for messages.
-
-    Raises:
-        ConfigError: on anything unusable; the message names the offending key.
-    """
-    src = source
+def _settings_block(data: Any, env_id: str, src: str) -> dict[str, Any]:
+    """The block of ``env_id`` (or ``default``), its keys checked, its must-haves present."""
     if not isinstance(data, dict):
         raise ConfigError(f"{src}: top level must be a mapping from env id to settings")
     if env_id in data:
@@ -264,22 +252,25 @@ def parse_config(
     for key in ("n_timesteps", "policy"):
         if key not in block:
             raise ConfigError(f"{src}: missing key {key}")
-
     n_timesteps = block["n_timesteps"]
     if n_timesteps <= 0 or float(n_timesteps) != int(n_timesteps):
         raise ConfigError(f"{src}: key n_timesteps must be a positive whole number")
-    normalize_raw = block.get("normalize", False)
-    normalize: dict[str, Any] | None
-    if normalize_raw is True:
-        normalize = {}
-    elif normalize_raw is False:
-        normalize = None
-    else:
-        _check_block("normalize.", normalize_raw, NORMALIZE_KEYS, src)
-        normalize = dict(normalize_raw)
-    env_kwargs = dict(block.get("env_kwargs") or {})
-    _check_block("env_kwargs.", env_kwargs, ENV_KEYS, src)
+    return block
 
+
+def _normalize(block: dict[str, Any], src: str) -> dict[str, Any] | None:
+    """``VecNormalize`` keyword arguments (``{}`` for ``true``), or None for no normalisation."""
+    normalize_raw = block.get("normalize", False)
+    if normalize_raw is True:
+        return {}
+    if normalize_raw is False:
+        return None
+    _check_block("normalize.", normalize_raw, NORMALIZE_KEYS, src)
+    return dict(normalize_raw)
+
+
+def _policy(block: dict[str, Any], src: str) -> tuple[Any, dict[str, Any]]:
+    """The policy (class, or sb3-contrib's alias) and its checked keyword arguments."""
     policy_name = block["policy"]
     policy: Any = policy_name
     if "." in policy_name:
@@ -312,24 +303,51 @@ def parse_config(
             resolve_policy_kwargs(policy_kwargs)
         except (ValueError, ImportError) as exc:
             raise ConfigError(f"{src}: {exc}") from None
+    return policy, policy_kwargs
 
+
+def _algo_kwargs(block: dict[str, Any], n_envs: int, src: str) -> dict[str, Any]:
+    """RecurrentPPO's keyword arguments, schedules resolved, the minibatch checked."""
     algo_kwargs = {k: v for k, v in block.items() if k in ALGO_KEYS}
     for key in ("learning_rate", "clip_range"):
         if key in algo_kwargs:
             algo_kwargs[key] = _schedule(key, algo_kwargs[key], src)
-    n_envs = int(block.get("n_envs", 1))
     n_steps = int(algo_kwargs.get("n_steps", 128))
     batch = algo_kwargs.get("batch_size")
     if batch is not None and batch > n_envs * n_steps:
         raise ConfigError(
             f"{src}: key batch_size ({batch}) exceeds n_envs x n_steps ({n_envs * n_steps})"
         )
+    return algo_kwargs
+
+
+def parse_config(
+    data: Any, env_id: str = DEFAULT_ENV_ID, source: str = "<config>"
+) -> TrainConfig:
+    """Check a loaded YAML document and build a :class:`TrainConfig`.
+
+    Args:
+        data: the parsed YAML (a mapping from env id to settings).
+        env_id: which block to use (falls back to a ``default`` block).
+        source: file name for messages.
+
+    Raises:
+        ConfigError: on anything unusable; the message names the offending key.
+    """
+    src = source
+    block = _settings_block(data, env_id, src)
+    normalize = _normalize(block, src)
+    env_kwargs = dict(block.get("env_kwargs") or {})
+    _check_block("env_kwargs.", env_kwargs, ENV_KEYS, src)
+    policy, policy_kwargs = _policy(block, src)
+    n_envs = int(block.get("n_envs", 1))
+    algo_kwargs = _algo_kwargs(block, n_envs, src)
     return TrainConfig(
         env_id=env_id,
         n_envs=n_envs,
-        n_timesteps=int(n_timesteps),
+        n_timesteps=int(block["n_timesteps"]),
         policy=policy,
-        policy_name=policy_name,
+        policy_name=block["policy"],
         policy_kwargs=policy_kwargs,
         algo_kwargs=algo_kwargs,
         normalize=normalize,

@@ -18,9 +18,17 @@ statistics, logging into the same TensorBoard run. With ``--config C`` the learn
 clip range of C replace the run's, and the servo's factors carry over onto them when C also
 uses the servo. Ctrl-C saves a checkpoint first.
 
+A config whose periodic checks would all come after the end of training is refused before
+anything runs (:func:`hgg.learn.build.check_a_best_can_be_kept`): it could keep no ``best/``.
+
 Seeds: the training envs of a run with seed S use env seeds S*1000 + i (i < n_envs), and a
 resumed segment k adds 100 x k, so every training episode comes from a seed below 1,000,000;
 evaluation uses 1,000,000 and up, the final tests 10,000,000 and up.
+
+This module is the order of things; each step lives with its job: the run folder and
+``meta.json`` in :mod:`hgg.learn.run_folder`, envs, model and callbacks in
+:mod:`hgg.learn.build`, the HParams in :mod:`hgg.learn.hparams`, the learning-curve figure in
+:mod:`hgg.learn.curves`, the command line in :mod:`hgg.cli.train`.
 """
 
 from __future__ import annotations
