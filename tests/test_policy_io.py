@@ -209,7 +209,7 @@ def test_zoo_run_folder_loads_its_best_else_its_last_model(trained, tmp_path, ca
     # what `hgg eval` records: the file flown and its digest, not the folder's
     prov = controller_provenance(ctrl, check_controller_choice("policy", str(exp)))
     assert prov["model_path"] == str(last) and prov["controller_name"] == ctrl.name
-    from hgg.common.io_utils import file_digest
+    from hgg.common.provenance import file_digest
 
     assert prov["model_sha256"] == file_digest(last)
     # an evaluation callback's best model wins; a checkpoint is the last resort

@@ -14,8 +14,9 @@ from typing import Any
 
 from hgg.cli import args as checks
 from hgg.cli.options import add_common_arguments, check_common, eval_kwargs
+from hgg.common.atomic import atomic_write_json
 from hgg.common.errors import UsageError
-from hgg.common.io_utils import atomic_write_json, provenance
+from hgg.common.provenance import provenance
 from hgg.evaluation.benchmark import benchmark
 from hgg.evaluation.factory import BENCH_KIND, check_controller_choice
 from hgg.evaluation.writers import evaluate_to_dir

@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     table, episodes = sw.sweep(curves, ctrls, base, args.episodes, args.seed, **kw)
     wall = time.perf_counter() - t0
-    from hgg.common.io_utils import provenance
+    from hgg.common.provenance import provenance
     from hgg.evaluation.factory import controller_provenance
 
     models = {k: controller_provenance(built[k], specs[k]).get("model_path") for k in kinds}

@@ -59,7 +59,6 @@ MOVED: dict[str, str] = {
     "hgg.paper": "hgg.results.paper",
     "hgg.stats": "hgg.results.stats",
     "hgg.errors": "hgg.common.errors",
-    "hgg.io_utils": "hgg.common.io_utils",
     "hgg.interrupts": "hgg.common.interrupts",
     "hgg.dotted": "hgg.common.dotted",
     "hgg.repo": "hgg.common.repo",

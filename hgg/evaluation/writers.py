@@ -2,7 +2,7 @@
 
 A results folder (``episodes.csv``, ``trajectory.csv``, tables, ``provenance.json``) is
 built in a temporary sibling and moved into place in one rename
-(:class:`hgg.common.io_utils.ResultsFolder`): a run that fails or is interrupted leaves the
+(:class:`hgg.common.results_folder.ResultsFolder`): a run that fails or is interrupted leaves the
 previous results as they were, and a rerun replaces the files hgg wrote there before
 (listed in ``provenance.json``), never the user's own.
 """
@@ -17,7 +17,9 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.common.io_utils import ResultsFolder, atomic_path, provenance, write_provenance
+from hgg.common.atomic import atomic_path
+from hgg.common.provenance import provenance
+from hgg.common.results_folder import ResultsFolder, write_provenance
 from hgg.evaluation.chunk import DEFAULT_CHUNK
 from hgg.evaluation.engine import evaluate
 from hgg.evaluation.factory import ControllerSpec, controller_provenance

@@ -8,7 +8,7 @@
    scenarios as the policy into ``OUT/npc`` (comparison tables: ``docs/npc.md``).
 4. Tables 7, 8 (10, 11) into ``OUT/tables`` and figures into ``OUT/figures``.
 
-``OUT`` is built as a unit beside its final place (:class:`hgg.common.io_utils.ResultsFolder`),
+``OUT`` is built as a unit beside its final place (:class:`hgg.common.results_folder.ResultsFolder`),
 so an interrupted run leaves the previous results whole. ``hgg eval-all``
 (:mod:`hgg.cli.eval_all`) checks the arguments and builds the controllers first.
 """
@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from hgg.common.io_utils import ResultsFolder, provenance
+from hgg.common.provenance import provenance
+from hgg.common.results_folder import ResultsFolder
 from hgg.evaluation.factory import ControllerSpec
 from hgg.evaluation.writers import evaluate_to_dir
 from hgg.model.scenarios import LQR_SCENARIOS, TEST_SCENARIOS

@@ -25,7 +25,7 @@ whose sentences on where success falls below 99 % are computed from the results.
 
 ``hgg sweep`` (the options and their checks) is :mod:`hgg.cli.sweep`.
 
-Output folder (written as a unit, :class:`hgg.common.io_utils.ResultsFolder`): ``sweep.csv``
+Output folder (written as a unit, :class:`hgg.common.results_folder.ResultsFolder`): ``sweep.csv``
 (:data:`SWEEP_COLUMNS`), ``episodes.csv.gz`` (every episode's :data:`EPISODE_KEEP` columns,
 gzip-compressed: the standard set at 2000 episodes per point is a quarter of a million
 episodes), one figure per curve (``sweep_<param>.png`` and ``.pdf``) and ``provenance.json``.
@@ -320,7 +320,7 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
 
     The figures are copied into ``figures/`` beside the page.
     """
-    from hgg.common.io_utils import atomic_path, atomic_write_text
+    from hgg.common.atomic import atomic_path, atomic_write_text
 
     page = Path(page)
     fig_dir = page.parent / "figures"
@@ -409,7 +409,8 @@ def write_folder(out: str | os.PathLike[str], table: pd.DataFrame, episodes: pd.
     Returns:
         (the folder's final path, parameter -> its PNG figure inside that folder).
     """
-    from hgg.common.io_utils import ResultsFolder, atomic_path
+    from hgg.common.atomic import atomic_path
+    from hgg.common.results_folder import ResultsFolder
     from hgg.evaluation.writers import write_csv
 
     with ResultsFolder(out) as folder:

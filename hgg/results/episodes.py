@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from hgg.common.errors import UsageError
-from hgg.common.io_utils import PROVENANCE_NAME
+from hgg.common.results_folder import PROVENANCE_NAME
 
 __all__ = ["REQUIRED_COLUMNS", "read_episodes", "read_run"]
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.common.io_utils import atomic_path, atomic_write_text
+from hgg.common.atomic import atomic_path, atomic_write_text
 from hgg.results import paper
 from hgg.results.display import (
     ACC_MD,

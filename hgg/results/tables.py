@@ -16,7 +16,7 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.common.io_utils import atomic_path
+from hgg.common.atomic import atomic_path
 from hgg.results import paper
 from hgg.results.display import (
     ACC_MD,

@@ -9,7 +9,7 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.common.io_utils import read_jsonl
+from hgg.common.atomic import read_jsonl
 from hgg.experiments.study.jobs import STUDY_COLUMNS, Job, finished_run, job_dir, run_folder
 
 __all__ = ["run_job"]
@@ -47,7 +47,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
         FileNotFoundError: the run has no chosen policy (its config has no periodic check).
     """
     from hgg import evaluation as ev
-    from hgg.common.io_utils import atomic_path
+    from hgg.common.atomic import atomic_path
     from hgg.model.scenarios import TEST_SCENARIOS, VALIDATION_SCENARIOS
     from hgg.results.summary import accuracy_stats
 

@@ -49,7 +49,7 @@ def _is_done(done: pd.DataFrame, job: Job) -> bool:
 
 
 def _write(out: Path, df: pd.DataFrame, configs: Sequence[str], note: str | None = None) -> None:
-    from hgg.common.io_utils import atomic_path, atomic_write_text
+    from hgg.common.atomic import atomic_path, atomic_write_text
 
     # rows of older studies may lack the later columns: they stay empty
     df = df.reindex(columns=list(STUDY_COLUMNS)).sort_values(["config", "seed"], kind="stable")
