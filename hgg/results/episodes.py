@@ -18,6 +18,7 @@ import pandas as pd
 
 from hgg.common.errors import UsageError
 from hgg.common.results_folder import PROVENANCE_NAME
+from hgg.model.episode_summary import CONSTRAINT_FLAGS, RATES
 
 __all__ = ["REQUIRED_COLUMNS", "read_episodes", "read_run"]
 
@@ -28,7 +29,7 @@ REQUIRED_COLUMNS: tuple[str, ...] = (
     "dyn_pressure_sum", "dyn_pressure_sumsq", "load_sum", "load_sumsq",
 )
 """Columns of ``episodes.csv`` the tables are made from; none may be empty."""
-_FLAGS = ("success", "violation", "viol_heating", "viol_dyn_pressure", "viol_load")
+_FLAGS = (*RATES, *CONSTRAINT_FLAGS.values())  # the flags of hgg.model.episode_summary
 
 
 def read_episodes(path: str | os.PathLike[str]) -> pd.DataFrame:

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from hgg.model.episode_summary import CONSTRAINT_FLAGS, MEASURES, RATES, SD_DDOF, measure_values
 from hgg.model.params import DYN_PRESSURE_MAX_PA, HEATING_MAX_W_M2, LOAD_MAX_MPS2
 from hgg.results import paper
 from hgg.results.display import decimals_like, fmt_number
@@ -46,14 +47,12 @@ __all__ = [
     "shortfalls",
 ]
 
-# Limits used when a frame does not say otherwise: Eq. 8 (heating in kW/m^2).
 # Eq. 8's limits, heating in kW/m^2 as the tables print it (3.0e6 / 1e3 is exactly 3000.0)
 DEFAULT_LIMITS: dict[str, float] = {"heating": HEATING_MAX_W_M2 / 1e3, "load": LOAD_MAX_MPS2,
                                     "dyn_pressure": DYN_PRESSURE_MAX_PA}
 _SCALE = {"heating": 1e-3, "load": 1.0, "dyn_pressure": 1.0}  # CSV units -> table units
 _PEAK = {"heating": "peak_heating_w_m2", "load": "peak_load_mps2",
          "dyn_pressure": "peak_dyn_pressure_pa"}
-_VIOL = {"heating": "viol_heating", "load": "viol_load", "dyn_pressure": "viol_dyn_pressure"}
 
 
 INTERVAL_COLUMNS: tuple[str, ...] = (
@@ -85,24 +84,23 @@ def accuracy_stats(df: pd.DataFrame) -> pd.DataFrame:
         ``cep90_m`` [m] (from ``miss_north_m`` and ``miss_east_m``; from ``miss_m`` when a
         frame lacks them).
     """
+    # The measures and flags are hgg.model.episode_summary's (the training checks count the
+    # same); reduced here per scenario with pandas.
     work = pd.DataFrame({
         "scenario": df["scenario"],
-        "miss": df["miss_m"].astype(float),
-        "alt": df["alt_err_m"].astype(float).abs(),
-        "speed": df["speed_err_mps"].astype(float).abs(),
+        **{m.key: measure_values(m, df[m.column]) for m in MEASURES},
         "alt_s": df["alt_err_m"].astype(float),
         "speed_s": df["speed_err_mps"].astype(float),
-        "success": df["success"].astype(bool).astype(float) * 100.0,
-        "violation": df["violation"].astype(bool).astype(float) * 100.0,
+        **{flag: df[flag].astype(bool).astype(float) * 100.0 for flag in RATES},
     })
     g = work.groupby("scenario", sort=False)
     out = pd.DataFrame(index=pd.Index(scenario_order(df), name="scenario"))
-    for key in ("miss", "alt", "speed"):
-        out[f"{key}_mean"] = g[key].mean()
-        out[f"{key}_sd"] = g[key].std(ddof=0)
-        out[f"{key}_max"] = g[key].max()
-    out["success_pct"] = g["success"].mean()
-    out["violation_pct"] = g["violation"].mean()
+    for m in MEASURES:
+        out[f"{m.key}_mean"] = g[m.key].mean()
+        out[f"{m.key}_sd"] = g[m.key].std(ddof=SD_DDOF)
+        out[f"{m.key}_max"] = g[m.key].max()
+    for flag in RATES:
+        out[f"{flag}_pct"] = g[flag].mean()
     out["episodes"] = g.size().astype(np.int64)
     out["alt_signed_mean"] = g["alt_s"].mean()
     out["speed_signed_mean"] = g["speed_s"].mean()
@@ -115,11 +113,11 @@ def accuracy_stats(df: pd.DataFrame) -> pd.DataFrame:
     for name, d in work.groupby("scenario", sort=False):
         n = len(d)
         row: dict[str, float] = {}
-        for key in ("success", "violation"):
-            k = float((d[key] > 0).sum())
-            row[f"{key}_lo95"], row[f"{key}_hi95"] = wilson(k, n)
-        for key in ("miss", "alt", "speed"):
-            row[f"{key}_mean_lo95"], row[f"{key}_mean_hi95"] = mean_ci(d[key].to_numpy())
+        for flag in RATES:
+            k = float((d[flag] > 0).sum())
+            row[f"{flag}_lo95"], row[f"{flag}_hi95"] = wilson(k, n)
+        for m in MEASURES:
+            row[f"{m.key}_mean_lo95"], row[f"{m.key}_mean_hi95"] = mean_ci(d[m.key].to_numpy())
         row["cep50_m"] = cep(d["north"], d["east"], 0.5)
         row["cep90_m"] = cep(d["north"], d["east"], 0.9)
         extra[name] = row
@@ -170,7 +168,7 @@ def constraint_stats(
             "peak_mean": float(peaks.mean()),
             "peak_sd": float(peaks.std(ddof=0)),
             "peak_max": float(peaks.max()),
-            "over_limit_pct": float(d[_VIOL[c]].astype(bool).mean() * 100.0),
+            "over_limit_pct": float(d[CONSTRAINT_FLAGS[c]].astype(bool).mean() * 100.0),
             "steps": int(n),
             "episodes": len(d),
         }
