@@ -2,7 +2,7 @@
 
 Why: ``VecNormalize`` keeps updating its running mean and variance for the whole run, so the
 network's inputs drift as the flights it produces change. One lead for the fading
-generalisation (docs/training.md) is that late in training the statistics narrow onto the
+generalisation (docs/rounds/round1.md) is that late in training the statistics narrow onto the
 nominal trajectories, so an off-nominal flight (a shorter range, larger aero errors) lands
 further out in normalised units. :class:`FreezeNormalizationCallback` stops the updates once
 ``after_steps`` env steps have been taken; the statistics then stay as they were, and are

@@ -6,7 +6,7 @@ two reward streams with two discounts: the per-step shaping terms with a short h
 discount, 0.99, makes every extra guidance step worth about one more unit of shaping reward
 from 500 s out, which pays a policy to bleed energy early and stretch the flight: the trained
 policies arrive slower than the paper's, and slower the longer they train, and they lose the
-shorter range first (docs/training.md).
+shorter range first (docs/rounds/round1.md).
 
 :class:`SplitDiscountCallback` keeps the algorithm's ``gamma`` for the shaping stream and
 discounts the bonus of Eq. 20c with ``gamma_bonus``. The algorithm's critic learns the shaping

@@ -2,7 +2,7 @@
 last iterate.
 
 Why: late in a run the checks of one seed still move by a few episodes in a thousand from one
-check to the next (docs/training.md, round 16): each PPO update leaves the weights somewhere
+check to the next (docs/rounds/round16.md): each PPO update leaves the weights somewhere
 along a noisy path. Averaging the weights over the last few hundred thousand steps, as
 Polyak averaging and stochastic weight averaging do for supervised nets, smooths that path.
 The average is a different policy from any iterate, so it is flown and chosen by the run's

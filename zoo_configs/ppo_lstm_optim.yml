@@ -7,7 +7,7 @@
 #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 6
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r26_v3_avg.yml (round 26 of docs/training.md):
+# Its settings are those of zoo_configs/ablations/r26_v3_avg.yml (docs/rounds/round26.md):
 # round 17's r17_avg with the fifth validation condition, Val-Range6750-PV7, in its checks.
 # Round 26 ran the two leading recipes of the rule on fresh seeds 5-7 and ranked it first (worst
 # validation 99.90 % against r7_speed's 99.65 %), by the Optim checks and hgg's validation
@@ -38,7 +38,7 @@ hgg/HypersonicGlide-v0:
   gamma: 0.99
   gae_lambda: 0.95
   # Keeps the policy exploring; without it the action std falls to 0.02 and the Optim bar is
-  # reached on fewer seeds (docs/training.md).
+  # reached on fewer seeds (docs/rounds/round1.md).
   ent_coef: 0.01
   vf_coef: 0.5
   max_grad_norm: 0.5
@@ -53,7 +53,7 @@ hgg/HypersonicGlide-v0:
     activation_fn: tanh
   # Beside Eq. 20's terminal bonus, two graded terms paid on a hit (hgg.model.params.Reward):
   # 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2). Eq. 20 pays the same for a 10 m and a
-  # 900 m miss and barely shapes the arrival speed; these terms do (docs/training.md, round 3).
+  # 900 m miss and barely shapes the arrival speed; these terms do (docs/rounds/round3.md).
   env_kwargs:
     scenario: Optim
     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
@@ -63,7 +63,7 @@ hgg/HypersonicGlide-v0:
     - callbacks.kl_servo.KLServoCallback: {kl_target: 0.02, lr_factor_max: 1.0}
     # VecNormalize's running statistics stop after 500k steps: the network's inputs then stop
     # narrowing onto the nominal flights, and off-nominal starts (shorter ranges) stay within
-    # what the policy learnt over (docs/training.md, rounds 2, 3 and 5).
+    # what the policy learnt over (docs/rounds/round2.md, round3.md and round5.md).
     - callbacks.freeze_norm.FreezeNormalizationCallback: {after_steps: 500000}
     # Every 250k steps: 500 Optim episodes (seeds 1,000,000+) and 500 of each validation
     # condition (seeds 5,000,000+; Val-Range6750 added in round 2, Val-Range6750-PV7 in round

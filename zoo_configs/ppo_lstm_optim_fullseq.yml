@@ -1,7 +1,7 @@
 # RecurrentPPO (sb3-contrib) on the "Optim" scenario, Table 5 network with an LSTM, trained on
 # whole sequences (sb3-contrib's default). The main config, zoo_configs/ppo_lstm_optim.yml, is this
 # file plus truncated BPTT, which reaches 99 % success in about half the wall time
-# (docs/training.md).
+# (docs/rounds/speed.md).
 #   hgg train --config zoo_configs/ppo_lstm_optim_fullseq.yml --seed 0
 # and with
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \

@@ -39,7 +39,7 @@ Val-Range6750       Optim with an initial range of 6750 km: added after the firs
                     in which 7000 km stayed near 100 % while Short (6500 km) fell to 78-99 %
 Val-Range6750-PV7   Val-Range6750 with Val-PV7's 7 % lift/drag/density variation: added in
                     round 26, when the four above no longer told the leading recipes apart
-                    (docs/training.md); studies before it have no rows of it
+                    (docs/rounds/round26.md); studies before it have no rows of it
 =================== ======================================================================
 
 Beyond the paper's protocol, one training scenario (no test, no validation condition):

@@ -1,5 +1,5 @@
 # Ablation recipe 'ent003': base with a smaller entropy bonus, ent_coef 0.003.
-# Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
+# Part of round 1 of the recipe study (docs/rounds/round1.md) (hgg study --config THIS --seeds 0,1,2).
 # Checks every 250k steps choose best/ by the training scenario and hgg's validation
 # conditions only; the monitor logs three Table 6 rows and selects nothing.
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

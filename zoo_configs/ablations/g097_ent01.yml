@@ -1,7 +1,7 @@
 # Ablation recipe 'g097_ent01': gamma 0.97 (as 'gamma097') with the entropy bonus 0.01 (as 'ent01'):
 # on their validation conditions the first held 100 % on its seeds but missed the Optim bar, the
 # second met the bar more often; this tries both together.
-# Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
+# Part of round 1 of the recipe study (docs/rounds/round1.md) (hgg study --config THIS --seeds 0,1,2).
 # Checks every 250k steps choose best/ by the training scenario and hgg's validation
 # conditions only; the monitor logs three Table 6 rows and selects nothing.
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

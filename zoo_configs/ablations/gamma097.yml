@@ -1,6 +1,6 @@
 # Ablation recipe 'gamma097': base with gamma 0.97: a shorter horizon (about 170 s instead of 500 s), so that early
 # decisions are not driven by the shaping reward the flight collects if it lasts longer.
-# Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
+# Part of round 1 of the recipe study (docs/rounds/round1.md) (hgg study --config THIS --seeds 0,1,2).
 # Checks every 250k steps choose best/ by the training scenario and hgg's validation
 # conditions only; the monitor logs three Table 6 rows and selects nothing.
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

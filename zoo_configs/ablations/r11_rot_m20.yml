@@ -3,7 +3,7 @@
 # 150 m width: 20 exp(-(miss / 150 m)^2) on a hit instead of 10. Chosen from rounds 8-10's checks
 # only: one seed in three keeps Optim check maxima of 250-1100 m and never reaches the bar, and
 # round 10's wider term did not pull them in. A heavier weight at the same width is the lead left
-# from docs/training.md ("Open after round 9"). Fixed before its first run.
+# from docs/rounds/round9.md ("Open after round 9"). Fixed before its first run.
 #   hgg study --config zoo_configs/ablations/r7_speed.yml --config zoo_configs/ablations/r11_rot_m20.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round11 --runs-dir runs/round11
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

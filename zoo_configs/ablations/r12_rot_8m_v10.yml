@@ -4,7 +4,7 @@
 # mean miss was still falling at 5M steps, where the learning rate reaches 0, and the seed of
 # each round that missed the bar had its check maxima coming down (round 9 seed 0: 536 m at
 # 3.75M, 259 m at 5.01M). Round 11's two changes of the terminal terms each lost their seed 0
-# to the bar (docs/training.md). Fixed before its first run.
+# to the bar (docs/rounds/round11.md). Fixed before its first run.
 #   hgg study --config zoo_configs/ablations/r7_speed.yml --config zoo_configs/ablations/r12_rot_8m_v10.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round12 --runs-dir runs/round12
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

@@ -2,7 +2,7 @@
 # track frame (round 6's r6_track) and the mirror frame (round 23's r23_mirror) together. Each
 # alone failed in a way the other addresses. Round 6's track frame removed the failures of
 # steep starts but its seeds failed one-sidedly by hemisphere, a different hemisphere on each
-# seed (docs/training.md "What round 6 taught"; that reading came from a look at the Short test
+# seed (docs/rounds/round6.md "What round 6 taught"; that reading came from a look at the Short test
 # row and is said so there). Round 23's mirror frame makes a one-sided guess impossible (every
 # track the policy sees is centred north), and its seed 1 failed on steep starts in its
 # validation (Val-Range6750: 226 of 291 starts heading 30-52.5 deg north of east in the

@@ -4,7 +4,7 @@
 # two leading recipes of the rule (r7_speed first; r17_avg second, tied on every key but the
 # mean validation) on fresh seeds 5, 6 and 7, which no earlier round ran and whose test rows
 # nobody has read: the four earlier conditions had stopped telling them apart
-# (docs/training.md, "What the validation conditions can and cannot see"). Fixed, with the
+# (docs/rounds/validation.md, "What the validation conditions can and cannot see"). Fixed, with the
 # condition, before its first run.
 #   hgg study --config zoo_configs/ablations/r26_v3_avg.yml --seeds 5 --episodes 2000 \
 #       --out /tmp/r26_v3_avg_s5 --runs-dir runs/round26 --jobs 1

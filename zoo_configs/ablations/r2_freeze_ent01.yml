@@ -1,5 +1,5 @@
 # Round-2 recipe 'r2_freeze_ent01': ent01 plus observation and reward statistics frozen after 500k steps.
-# Round 2 of the recipe study (docs/training.md): the validation conditions gain Val-Range6750,
+# Round 2 of the recipe study (docs/rounds/round2.md): the validation conditions gain Val-Range6750,
 # fixed before any round-2 run was flown; checks and recipes are then chosen by the training
 # scenario and those four conditions only. The monitor logs three Table 6 rows and selects nothing.
 #   hgg study --config zoo_configs/ablations/r2_ent01.yml --config zoo_configs/ablations/r2_freeze_ent01.yml \

@@ -1,6 +1,6 @@
 # Round-2 recipe 'r2_freeze_ent01_vterm': r2_freeze_ent01 plus a terminal speed term in the reward
 # (hgg.model.params.Reward: 10 exp(-(V - 1500 m/s)^2 / (50 m/s)^2) on a hit; not in the paper's Eq. 20).
-# Round 2 of the recipe study (docs/training.md): the validation conditions gain Val-Range6750,
+# Round 2 of the recipe study (docs/rounds/round2.md): the validation conditions gain Val-Range6750,
 # fixed before any round-2 run was flown; checks and recipes are then chosen by the training
 # scenario and those four conditions only. The monitor logs three Table 6 rows and selects nothing.
 #   hgg study --config zoo_configs/ablations/r2_ent01.yml --config zoo_configs/ablations/r2_freeze_ent01.yml \

@@ -1,5 +1,5 @@
 # Round-3 recipe 'r3_freeze1m': r2_freeze_ent01 with the statistics frozen after 1M steps, not 500k.
-# Round 3 of the recipe study (docs/training.md): same validation conditions and rule as round 2,
+# Round 3 of the recipe study (docs/rounds/round3.md): same validation conditions and rule as round 2,
 # fixed before round 2 was flown. Round 2's r2_freeze_ent01 generalised on every seed but one seed
 # missed the Optim bar; a later freeze lets the statistics see a more accurate policy first.
 #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r3_freeze_grade.yml \

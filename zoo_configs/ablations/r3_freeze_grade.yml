@@ -3,7 +3,7 @@
 # not in the paper's Eq. 20). Round 2's speed term alone (weight 10) fixed |V err| and cost the
 # accuracy, since inside the 1 km hit radius Eq. 20 does not grade the miss: here the miss is
 # graded too, and the speed weight halved.
-# Round 3 of the recipe study (docs/training.md): same validation conditions and rule as round 2.
+# Round 3 of the recipe study (docs/rounds/round3.md): same validation conditions and rule as round 2.
 #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r3_freeze_grade.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round3 --runs-dir runs/round3
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

@@ -1,7 +1,7 @@
 # Round-4 recipe 'r4_freeze1m_grade': round 3's two changes together, the statistics frozen after
 # 1M steps (r3_freeze1m, round 3's choice) and the graded terminal terms of r3_freeze_grade,
 # 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit (hgg.model.params.Reward; not in Eq. 20).
-# Round 4 of the recipe study (docs/training.md): same validation conditions and rule as round 2.
+# Round 4 of the recipe study (docs/rounds/round4.md): same validation conditions and rule as round 2.
 #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r4_freeze1m_grade.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round4 --runs-dir runs/round4
 # Exponent numbers need a dot and a signed exponent (1.0e-3).

@@ -2,7 +2,7 @@
 # terminal terms 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2) on a hit) trained for 4M env
 # steps instead of 3M; the learning rate then falls linearly to 0 over 4M. Round 3's r3_freeze_grade
 # learnt both the accuracy and the speed on two seeds of three, and its third seed was still
-# improving at 3M steps. Round 5 of the recipe study (docs/training.md): same validation
+# improving at 3M steps. Round 5 of the recipe study (docs/rounds/round5.md): same validation
 # conditions and rule as round 2.
 #   hgg study --config zoo_configs/ablations/r3_freeze1m.yml --config zoo_configs/ablations/r5_freeze_grade_4m.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round5 --runs-dir runs/round5

@@ -1,7 +1,7 @@
 # Round-6 recipe 'r6_track': r5_freeze_grade_4m (statistics frozen after 500k steps, graded
 # terminal terms, 4M env steps) with the velocity error observed in the track frame
 # (velocity_error_frame: track): along the reference track and to its left instead of east and
-# north. Round 5's Short failures (docs/training.md, "Where Short fails") start with headings
+# north. Round 5's Short failures (docs/rounds/round5.md, "Where Short fails") start with headings
 # more than 60 deg south of east, outside the +-52 deg that Optim's starts span, where the east
 # and north components of the error take directions the policy never trained on; in the track
 # frame the same error reads the same whichever way the flight points. Everything else,

@@ -3,7 +3,7 @@
 # 9-11), under round 7's rule (speed_bar_mps). In east/north/up the policy can read its heading
 # from the velocity error but not its latitude, and the Coriolis term of Eq. 1e lifts an
 # eastward flight most near the equator, where the shipped seed's Short failures were energy
-# failures (docs/training.md, "Where Short fails": a look at the test, said so there). Table 5's
+# failures (docs/rounds/round5.md, "Where Short fails": a look at the test, said so there). Table 5's
 # network gets 12 inputs instead of 9. Fixed before its first run.
 #   hgg study --config zoo_configs/ablations/r7_speed.yml --config zoo_configs/ablations/r7_ent003.yml \
 #       --config zoo_configs/ablations/r7_track_rot.yml --config zoo_configs/ablations/r7_rot.yml \

@@ -4,7 +4,7 @@
 # selection_key). Round 5 kept 69-94 m/s checks on two seeds of five while later checks of one
 # of them arrived at 19-28 m/s. The rule only chooses among checks, so training this file gives
 # round 5's runs bit for bit; the study replays the rule on their kept checks
-# (callbacks.evaluation.apply_rule, docs/training.md "Round 7"). Fixed before any policy it
+# (callbacks.evaluation.apply_rule, docs/rounds/round7.md). Fixed before any policy it
 # chooses was flown on a test row.
 #   hgg study --config zoo_configs/ablations/r7_speed.yml --config zoo_configs/ablations/r7_ent003.yml \
 #       --seeds 0,1,2 --episodes 2000 --out docs/study/round7 --runs-dir runs/round7

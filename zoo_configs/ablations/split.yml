@@ -1,7 +1,7 @@
 # Ablation recipe 'split': base with two reward streams, as the first author's public PPO code:
 # the shaping terms discounted with gamma 0.95, the terminal bonus with 0.995
 # (callbacks/split_discount.py).
-# Part of the recipe study of docs/training.md (hgg study --config THIS --seeds 0,1,2).
+# Part of round 1 of the recipe study (docs/rounds/round1.md) (hgg study --config THIS --seeds 0,1,2).
 # Checks every 250k steps choose best/ by the training scenario and hgg's validation
 # conditions only; the monitor logs three Table 6 rows and selects nothing.
 # Exponent numbers need a dot and a signed exponent (1.0e-3).
