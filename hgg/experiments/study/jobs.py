@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from callbacks.selection import OPTIM_BAR, PAPER_SPEED_ERR_MPS
+
 __all__ = ["STUDY_COLUMNS", "TARGETS", "Job", "JobsFailed", "NothingToReport", "Tally",
            "failure_line", "finished_run", "job_dir", "parse_seeds", "run_folder"]
 
@@ -32,8 +34,9 @@ target-centred North-East plane; ``*_signed_*``: signed mean errors (the bias);
 not the test's), which the rule's speed tier reads (empty in studies before round 7)."""
 
 TARGETS: dict[str, str] = {
-    "Optim": "success >= 99.9 %, no violations, miss mean <= 47 m and max <= 135 m, "
-             "mean |V err| <= 44 m/s",
+    "Optim": f"success >= {OPTIM_BAR['success_rate'] * 100:g} %, no violations, miss mean <= "
+             f"{OPTIM_BAR['miss_mean_m']:g} m and max <= {OPTIM_BAR['miss_max_m']:g} m, "
+             f"mean |V err| <= {PAPER_SPEED_ERR_MPS:g} m/s",
     "others": "success at or above the paper's, violations at or below it",
     "time": "Optim bar reached within 5 min of training on one core",
 }

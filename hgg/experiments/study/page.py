@@ -10,6 +10,8 @@ from typing import Any
 
 import pandas as pd
 
+from callbacks.selection import OPTIM_BAR, PAPER_SPEED_ERR_MPS
+
 __all__ = ["comparison_lines", "recipe_choice", "render_page"]
 
 
@@ -49,12 +51,19 @@ def _target_lines(df: pd.DataFrame) -> list[str]:
     by = {s: g.set_index("seed") for s, g in df.groupby("scenario")}
     if "Optim" in by:
         o = by["Optim"]
-        check("Optim success", o["success_pct"], lambda v: v >= 99.9, " %", ">= 99.9 %", True)
-        check("Optim violations", o["violation_pct"], lambda v: v <= 0.0, " %", "0 %")
-        check("Optim miss mean", o["miss_mean_m"], lambda v: v <= 47.0, " m", "<= 47 m")
-        check("Optim miss max", o["miss_max_m"], lambda v: v <= 135.0, " m", "<= 135 m")
-        check("Optim mean abs(V err)", o["speed_err_mean_mps"], lambda v: v <= 44.0, " m/s",
-              "<= 44 m/s")
+        success = OPTIM_BAR["success_rate"] * 100.0  # 0.999 * 100 is exactly 99.9
+        violations = OPTIM_BAR["violation_rate"] * 100.0
+        miss_mean, miss_max = OPTIM_BAR["miss_mean_m"], OPTIM_BAR["miss_max_m"]
+        check("Optim success", o["success_pct"], lambda v: v >= success, " %",
+              f">= {success:g} %", True)
+        check("Optim violations", o["violation_pct"], lambda v: v <= violations, " %",
+              f"{violations:g} %")
+        check("Optim miss mean", o["miss_mean_m"], lambda v: v <= miss_mean, " m",
+              f"<= {miss_mean:g} m")
+        check("Optim miss max", o["miss_max_m"], lambda v: v <= miss_max, " m",
+              f"<= {miss_max:g} m")
+        check("Optim mean abs(V err)", o["speed_err_mean_mps"],
+              lambda v: v <= PAPER_SPEED_ERR_MPS, " m/s", f"<= {PAPER_SPEED_ERR_MPS:g} m/s")
         bar = o["bar_wall_s"].astype(float)
         check("time to the Optim bar", bar, lambda v: v == v and v <= 300.0, " s",
               "<= 300 s of training")
@@ -121,7 +130,6 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
     ``check_speed_err_mps``, which come from the training checks). Returns one row per
     recipe, best first.
     """
-    from callbacks.evaluation import PAPER_SPEED_ERR_MPS
     from hgg.model.scenarios import VALIDATION_SCENARIOS
 
     rows = []
