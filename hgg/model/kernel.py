@@ -16,9 +16,9 @@ metrics) runs once per episode per guidance step, in scalar code. Every lane run
 instructions, so an episode's numbers do not depend on its place in the batch (tested).
 
 The arrays it works on, their columns and rows (``S_*``, ``P_*``, ``C_*``, ``A_*``,
-``M_*``, ``F_*``) and the packing of a scenario into ``C`` are in
-:mod:`hgg.model.kernel_layout`; their names are imported here too, so ``kernel.S_R`` and
-``kernel.scenario_constants`` keep working.
+``M_*``, ``F_*``) are in :mod:`hgg.model.kernel_layout`, and the packing of a scenario into
+``C`` in :mod:`hgg.model.kernel_pack`; their names are imported here too, so ``kernel.S_R``
+and ``kernel.scenario_constants`` keep working.
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ from hgg.core.integrator import make_rk4_lanes
 # The layout's names are the kernel's: its compiled functions read them as constants, and
 # callers use them as kernel.S_R and so on.
 from hgg.model.kernel_layout import *  # noqa: F403
+from hgg.model.kernel_pack import max_guidance_steps, scenario_constants  # noqa: F401
 
 
 @jit

@@ -1,5 +1,4 @@
-"""The array layout of the compiled kernel (:mod:`hgg.model.kernel`), and the packing of a
-scenario into it.
+"""The array layout of the compiled kernel (:mod:`hgg.model.kernel`): names of its columns and rows.
 
 The kernel works on plain NumPy arrays; this module names their columns and rows. It holds no
 compiled code, but the kernel's compiled functions read these integers as constants (numba
@@ -15,7 +14,8 @@ Arrays (all float64 unless said):
 * ``K`` (N,) int64 guidance steps taken.
 * ``P`` (N, NP) per-episode parameters, columns ``P_*`` below.
 * ``C`` (NC + 4 M,) scenario constants, columns ``C_*``, built by
-  :func:`scenario_constants`, followed by the M points of a reference profile if any.
+  :func:`hgg.model.kernel_pack.scenario_constants`, followed by the M points of a reference
+  profile if any.
 * ``ANOISE`` (N, Kmax, 2) actuator rate noise per guidance step [rad/s] (bank, AoA).
 * ``ONOISE`` (N, Kmax, n_obs) sensor scale-factor error per guidance step [-] (per-step noise
   and any per-episode bias combined, see :func:`hgg.model.randomisation.sample_sensor_bias`).
@@ -26,15 +26,7 @@ Arrays (all float64 unless said):
 
 from __future__ import annotations
 
-import math
-from typing import TYPE_CHECKING
-
 import numpy as np
-
-from hgg.model.vref_profile import load_profile
-
-if TYPE_CHECKING:
-    from hgg.model.params import Scenario
 
 __all__ = [  # every name: the kernel imports them all (``from ... import *``)
     "S_R", "S_THETA", "S_PHI", "S_V", "S_GAMMA", "S_PSI", "S_ALPHA", "S_SIGMA", "S_DSIGMA",
@@ -54,7 +46,7 @@ __all__ = [  # every name: the kernel imports them all (``from ... import *``)
     "REASON_TIMEOUT", "REASON_NAMES", "NOBS", "NROT", "W", "F_X", "F_XPREV", "F_K", "F_PM",
     "F_CB", "F_CA", "F_H", "F_TX", "F_TY", "F_TZ", "F_CHORD2", "F_QDOT", "F_Q", "F_N",
     "F_PK_QDOT", "F_PK_Q", "F_PK_N", "F_T", "F_TEND", "F_NSTEP", "F_REASON", "F_VIOL",
-    "F_ACTIVE", "F_VALID", "NF", "scenario_constants", "max_guidance_steps", "make_workspace",
+    "F_ACTIVE", "F_VALID", "NF", "make_workspace",
 ]
 
 # state columns
@@ -185,54 +177,6 @@ F_PM = 7 * NX  # mass, area, lift scale, drag scale, density scale
 ) = range(F_PM + 5, F_PM + 25)
 NF = F_PM + 25
 
-
-def scenario_constants(s: Scenario) -> np.ndarray:
-    """Pack a scenario's fixed numbers into the kernel's constant vector ``C`` (SI, radians)."""
-    d2r = math.pi / 180.0
-    c = np.zeros(NC)
-    e, v, a, m, sim = s.earth, s.vehicle, s.actuator, s.mission, s.simulation
-    c[C_RE], c[C_MU], c[C_OMEGA] = e.radius_m, e.mu_m3_s2, e.omega_rad_s
-    c[C_RHO0], c[C_HS] = e.rho0_kg_m3, e.scale_height_m
-    c[C_CL0], c[C_CL1], c[C_CL2] = v.lift_coeffs
-    c[C_CD0], c[C_CD1], c[C_CD2] = v.drag_coeffs
-    c[C_BANK_MIN], c[C_BANK_MAX] = (x * d2r for x in v.bank_limits_deg)
-    c[C_AOA_MIN], c[C_AOA_MAX] = (x * d2r for x in v.aoa_limits_deg)
-    c[C_VHOLD] = v.aoa_hold_speed_mps
-    c[C_BANK_RATE] = a.bank_rate_max_deg_s * d2r
-    c[C_AOA_RATE] = a.aoa_rate_max_deg_s * d2r
-    c[C_LAG] = a.lag_s
-    c[C_HTARG], c[C_VTARG], c[C_VTAU] = m.target_alt_m, m.target_speed_mps, m.vref_tau_m
-    c[C_TMAX] = m.max_time_s
-    c[C_DT], c[C_NFINE], c[C_FINE_R] = sim.dt_s, sim.fine_factor, sim.fine_radius_m
-    c[C_NGUID] = round(sim.guidance_period_s / sim.dt_s)
-    c[C_HFLOOR] = sim.alt_floor_m
-    c[C_PSI_MAX] = sim.heading_err_max_deg * d2r
-    c[C_QDOT_MAX], c[C_Q_MAX], c[C_N_MAX] = (
-        sim.heating_max_w_m2,
-        sim.dyn_pressure_max_pa,
-        sim.load_max_mps2,
-    )
-    c[C_KHEAT] = sim.heating_coeff
-    c[C_ENFORCE] = 1.0 if sim.enforce_constraints else 0.0
-    # Reward of Eq. 20 (alpha = 1 on the shaping term, beta, epsilon, r_lim, h_lim), and the
-    # optional graded terminal speed, miss and altitude terms (weights 0 by default).
-    rw = s.reward
-    c[C_BETA], c[C_BONUS] = rw.ctrl_weight, rw.bonus
-    c[C_R_LIM], c[C_H_LIM] = rw.bonus_miss_m, rw.bonus_alt_m
-    c[C_VBONUS], c[C_VSIGMA] = rw.speed_bonus, rw.speed_sigma_mps
-    c[C_MBONUS], c[C_MSIGMA] = rw.miss_bonus, rw.miss_sigma_m
-    c[C_ABONUS], c[C_ASIGMA] = rw.alt_bonus, rw.alt_sigma_m
-    c[C_VFRAME] = 1.0 if sim.velocity_error_frame == "track" else 0.0
-    if m.vref_profile:
-        prof = load_profile(m.vref_profile)
-        c[C_PROFILE_N] = prof.shape[0]
-        c = np.concatenate([c, prof.T.ravel()])
-    return c
-
-
-def max_guidance_steps(s: Scenario) -> int:
-    """Upper bound on guidance steps in an episode (sizes the per-step noise arrays)."""
-    return int(math.ceil(s.mission.max_time_s / s.simulation.guidance_period_s)) + 2
 
 def make_workspace(n: int) -> np.ndarray:
     """Scratch for :func:`hgg.model.kernel.step_batch` with ``n`` episodes: one flat slab of rows ``F_*``

@@ -49,8 +49,8 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hgg.baselines.lqr.model import casadi_dynamics, reference_scenario
-from hgg.baselines.lqr.solution import Reference
+from hgg.baselines.lqr.model import casadi_dynamics
+from hgg.baselines.lqr.solution import Reference, reference_scenario
 from hgg.model import kernel as kn
 
 __all__ = [

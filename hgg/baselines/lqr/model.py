@@ -9,7 +9,7 @@ one model.
 from __future__ import annotations
 
 import warnings
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import casadi as ca
 
@@ -21,10 +21,7 @@ from hgg.model import kernel as kn
 from hgg.model.params import Scenario
 from hgg.model.scenarios import get_scenario
 
-if TYPE_CHECKING:
-    from hgg.baselines.lqr.solution import Reference
-
-__all__ = ["MISSIONS", "NU", "NX", "casadi_dynamics", "mission_scenario", "reference_scenario"]
+__all__ = ["MISSIONS", "NU", "NX", "casadi_dynamics", "mission_scenario"]
 
 MISSIONS: dict[str, float] = {"lat0": 0.0, "lat30": 30.0}
 """The two 8000 km missions of Sec. V.B: start and target latitude [deg], by name."""
@@ -55,11 +52,6 @@ def mission_scenario(mission: str = "lat0", overrides: dict[str, Any] | None = N
         {"lat_init_deg": lat, "target_lat_deg": lat, "enforce_constraints": False,
          **(overrides or {})},
     )
-
-
-def reference_scenario(ref: Reference) -> Scenario:
-    """The scenario (model) a reference was solved with."""
-    return mission_scenario(ref.mission, ref.info.get("overrides"))
 
 
 def _py(f: Any) -> Any:

@@ -75,7 +75,6 @@ from hgg.baselines.lqr.model import (
     NX,
     casadi_dynamics,
     mission_scenario,
-    reference_scenario,
 )
 from hgg.baselines.lqr.replay import ode_check, reintegrate
 from hgg.baselines.lqr.solution import (
@@ -83,6 +82,7 @@ from hgg.baselines.lqr.solution import (
     Reference,
     load_reference,
     reference_path,
+    reference_scenario,
     save_reference,
 )
 from hgg.baselines.lqr.transcription import T_SCALE, Nlp, Problem, setup, transcribe

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from hgg.baselines.lqr.model import NX, casadi_dynamics, reference_scenario
-from hgg.baselines.lqr.solution import Reference
+from hgg.baselines.lqr.model import NX, casadi_dynamics
+from hgg.baselines.lqr.solution import Reference, reference_scenario
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
 from hgg.model.randomisation import nominal_episode

@@ -14,10 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from hgg.baselines.lqr.model import MISSIONS, NU
+from hgg.baselines.lqr.model import MISSIONS, NU, mission_scenario
 from hgg.common.shipped import shipped_path
+from hgg.model.params import Scenario
 
-__all__ = ["MODELS_DIR", "Reference", "load_reference", "reference_path", "save_reference"]
+__all__ = ["MODELS_DIR", "Reference", "load_reference", "reference_path", "reference_scenario",
+           "save_reference"]
 
 MODELS_DIR = shipped_path("lqr")
 """Where the cached references live (``reference_<mission>.npz``): ``models/lqr`` in a source
@@ -111,3 +113,8 @@ def load_reference(name_or_path: str | Path | None = None) -> Reference:
             t_switch=float(meta["t_switch"]), target=tuple(meta["target"]),  # type: ignore[arg-type]
             state0=z["state0"], info=meta["info"],
         )
+
+
+def reference_scenario(ref: Reference) -> Scenario:
+    """The scenario (model) a reference was solved with."""
+    return mission_scenario(ref.mission, ref.info.get("overrides"))

@@ -39,8 +39,8 @@ from hgg.baselines.lqr.gains import (
     compute_gains,
     linearise,
 )
-from hgg.baselines.lqr.model import MISSIONS, reference_scenario
-from hgg.baselines.lqr.solution import Reference, load_reference
+from hgg.baselines.lqr.model import MISSIONS
+from hgg.baselines.lqr.solution import Reference, load_reference, reference_scenario
 from hgg.common.errors import ModelRefusedError
 from hgg.model import kernel as kn
 
