@@ -51,11 +51,11 @@ class NPCConfig:
         max_bank_change_deg: the lift filter skips cycles whose bank changed more [deg].
         terminal_time_s: below this predicted time to go the terminal phase begins: the
             bank magnitude is held, and the corridor gives way to reversals timed by the
-            predicted cross-range (:func:`hgg.baselines.npc.predictor.terminal_signs`) [s].
+            predicted cross-range (:func:`hgg.baselines.npc.corrector.terminal_signs`) [s].
         xr_deadband_m: terminal reversals only where the predicted miss exceeds this [m].
         dwell_s: least time between two terminal reversals [s].
         terminal_alpha: in the terminal phase, steer the altitude where the vehicle passes
-            the target with alpha_f (:func:`hgg.baselines.npc.predictor.terminal_alpha`).
+            the target with alpha_f (:func:`hgg.baselines.npc.corrector.terminal_alpha`).
         skip_restarted: in an evaluation env (which restarts ended rows on the nominal
             episode and ignores them), do not fly the restarted rows.
         parallel: run the corrector on numba's threads.
