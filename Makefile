@@ -23,7 +23,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --upgrade pip
 	# The pinned CPU build of torch first, so no dependency pulls a CUDA build.
 	$(BIN)/pip install $(TORCH)
-	$(BIN)/pip install -e ".[dev,ray]"
+	$(BIN)/pip install -e ".[dev,ray,deploy]"
 	touch $(STAMP)
 
 install: $(STAMP)  ## create .venv and install hgg with its dev tools

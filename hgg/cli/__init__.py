@@ -45,6 +45,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reference": ("hgg.cli.reference", "solve the optimal reference trajectories"),
     "figures": ("hgg.cli.figures", "regenerate figures from saved results"),
     "tables": ("hgg.cli.tables", "regenerate tables and the results page from saved results"),
+    "export": ("hgg.cli.export", "write a policy as policy.onnx, policy.npz and manifest.json"),
 }
 
 

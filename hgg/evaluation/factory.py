@@ -12,7 +12,7 @@ from hgg.common.errors import ModelRefusedError, UsageError
 from hgg.common.provenance import file_digest
 from hgg.model.params import ParameterError, Scenario, observation_size, observation_size_of
 
-__all__ = ["OBS_DIM", "BENCH_KIND", "ControllerSpec", "ModelMismatchError", "build_controller",
+__all__ = ["OBS_DIM", "BENCH_KIND", "EXPORT_KINDS", "ControllerSpec", "ModelMismatchError", "build_controller",
            "check_controller", "check_controller_choice", "load_errors",
            "controller_provenance"]
 
@@ -24,6 +24,9 @@ LQR_MISSIONS = ("lat0", "lat30", "nearest")
 """Reference names :func:`hgg.baselines.lqr.tracker.make_lqr_controller` takes besides a file."""
 NPC_VARIANTS = ("filters", "no-filters")
 """``--model`` values of the NPC (:func:`hgg.baselines.npc.make_npc_controller`)."""
+EXPORT_KINDS = {"onnx": ".onnx", "numpy": ".npz"}
+"""Kinds that fly an ``hgg export`` file (:func:`hgg.learn.export.onnx_controller.load_export`),
+with the file's suffix."""
 
 
 class ModelMismatchError(ValueError):
@@ -37,7 +40,9 @@ class ControllerSpec:
     Attributes:
         kind: ``"policy"`` (:func:`hgg.learn.policy_io.load_policy`), ``"lqr"``
             (:func:`hgg.baselines.lqr.tracker.make_lqr_controller`), ``"npc"``
-            (:func:`hgg.baselines.npc.make_npc_controller`, ``path`` its variant) or ``"module:callable"``, a
+            (:func:`hgg.baselines.npc.make_npc_controller`, ``path`` its variant), ``"onnx"`` /
+            ``"numpy"`` (an ``hgg export`` file: ``policy.onnx`` with ONNX Runtime,
+            ``policy.npz`` with the NumPy forward pass) or ``"module:callable"``, a
             factory called with ``path`` (or no argument when ``path`` is None).
         path: the model file for a policy, the reference for the LQR, the factory's argument.
     """
@@ -69,12 +74,17 @@ def build_controller(kind: str = "policy", path: str | None = None) -> Any:
         from hgg.baselines.npc import make_npc_controller
 
         return make_npc_controller(path)
+    if kind in EXPORT_KINDS:
+        # torch-free: the export's own loader (NumPy, and ONNX Runtime for "onnx")
+        from hgg.learn.export.onnx_controller import load_export
+
+        return load_export(kind, path)
     if ":" in kind:
         mod_name, _, attr = kind.partition(":")
         factory = getattr(importlib.import_module(mod_name), attr)
         return factory() if path is None else factory(path)
-    raise ValueError(f"unknown controller kind {kind!r}; use 'policy', 'lqr', 'npc' or "
-                     "'module:factory'")
+    raise ValueError(f"unknown controller kind {kind!r}; use 'policy', 'lqr', 'npc', 'onnx', "
+                     "'numpy' or 'module:factory'")
 
 
 def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
@@ -113,10 +123,13 @@ def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
             raise ModelRefusedError(f"--model {path}: the NPC takes no model file; give one of "
                                     f"{', '.join(NPC_VARIANTS)} or nothing")
         return ControllerSpec(kind, path)
+    if kind in EXPORT_KINDS:
+        _check_export_file(kind, path)
+        return ControllerSpec(kind, path)
     mod_name, sep, attr = kind.partition(":")
     if not sep or not mod_name or not attr:
-        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, bench, npc or "
-                         "module:factory")
+        raise UsageError(f"unknown controller {kind!r}; valid: policy, lqr, bench, npc, onnx, "
+                         "numpy or module:factory")
     try:
         module = importlib.import_module(mod_name)
     except ImportError as exc:
@@ -125,6 +138,27 @@ def check_controller_choice(kind: str, path: str | None) -> ControllerSpec:
     if not callable(getattr(module, attr, None)):
         raise UsageError(f"controller {kind!r}: module {mod_name!r} has no callable {attr!r}")
     return ControllerSpec(kind, path)
+
+
+def _check_export_file(kind: str, path: str | None) -> None:
+    """Refuse a ``--model`` that cannot be the export file of ``kind`` (before any flight).
+
+    Raises:
+        ModelRefusedError: no path, no such file, or a file of the other kind.
+    """
+    suffix = EXPORT_KINDS[kind]
+    if path is None:
+        raise ModelRefusedError(f"--controller {kind} needs --model DIR/policy{suffix} "
+                                "(written by `hgg export`)")
+    p = Path(path)
+    if p.is_dir():
+        p = p / f"policy{suffix}"
+    if not p.is_file():
+        raise ModelRefusedError(f"{p}: no such file (write it with `hgg export --model ... "
+                                "--out DIR`)")
+    if p.suffix != suffix:
+        raise ModelRefusedError(f"{p}: --controller {kind} flies a {suffix} file written by "
+                                "`hgg export`")
 
 
 def check_controller(controller: Any) -> None:
@@ -166,6 +200,10 @@ def check_controller(controller: Any) -> None:
 def load_errors() -> tuple[type[BaseException], ...]:
     """Exceptions that mean "this model does not fit the env or cannot be loaded"."""
     errs: list[type[BaseException]] = [ModelMismatchError, ModelRefusedError]
+    with contextlib.suppress(ImportError):
+        from hgg.learn.export.onnx_controller import ExportLoadError
+
+        errs.append(ExportLoadError)
     with contextlib.suppress(ImportError):
         from hgg.learn.policy_io import PolicyLoadError
 

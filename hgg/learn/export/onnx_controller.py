@@ -1,0 +1,126 @@
+"""Flying ``policy.onnx`` with ONNX Runtime (one thread), and loading either export file.
+
+No torch here. :func:`load_export` is what ``--controller onnx`` / ``--controller numpy``
+build: it checks the manifest's digest, the graph's inputs and the observation size.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hgg.learn.export.manifest import ManifestError, check_file
+from hgg.learn.export.numpy_forward import NumpyController, load_npz
+
+__all__ = ["ExportLoadError", "OnnxController", "load_export", "ort_session"]
+
+REQUIRED_INPUTS = ("obs", "h_in", "c_in")
+REQUIRED_OUTPUTS = ("action", "h_out", "c_out")
+
+
+class ExportLoadError(RuntimeError):
+    """An export file that cannot be flown (named what is wrong)."""
+
+
+def ort_session(path: str | Path) -> Any:
+    """An ONNX Runtime session on one thread (as on a flight computer's single core)."""
+    import onnxruntime as ort
+
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = 1
+    opts.inter_op_num_threads = 1
+    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
+    return ort.InferenceSession(str(path), sess_options=opts, providers=["CPUExecutionProvider"])
+
+
+class OnnxController:
+    """``policy.onnx`` flying a batch of envs (a :class:`hgg.envs.controller.Controller`).
+
+    Args:
+        path: the ``.onnx`` file.
+        name: label used in reports.
+        observation: observation settings the policy was trained with (from the manifest).
+
+    Raises:
+        ExportLoadError: not an ONNX model, or one lacking an input or output (named), or
+            with an observation input that is not (N, obs_dim).
+    """
+
+    act_dim = 2
+
+    def __init__(self, path: Path, name: str = "meta-RL (onnx)",
+                 observation: dict[str, Any] | None = None) -> None:
+        try:
+            self.session = ort_session(path)
+        except Exception as exc:  # onnxruntime raises its own exception kinds
+            raise ExportLoadError(f"{path}: not a loadable ONNX model ({exc})") from None
+        inputs = {i.name: i for i in self.session.get_inputs()}
+        outputs = {o.name for o in self.session.get_outputs()}
+        for kind, want, have in (("input", REQUIRED_INPUTS, inputs),
+                                 ("output", REQUIRED_OUTPUTS, outputs)):
+            missing = [n for n in want if n not in have]
+            if missing:
+                raise ExportLoadError(f"{path}: the graph has no {kind} {', '.join(missing)} "
+                                      f"(an hgg export has inputs {', '.join(REQUIRED_INPUTS)})")
+        shape = inputs["obs"].shape
+        if len(shape) != 2 or not isinstance(shape[1], int):
+            raise ExportLoadError(f"{path}: input obs has shape {shape}, not (N, obs_dim)")
+        self.obs_dim = int(shape[1])
+        hshape = inputs["h_in"].shape
+        self.state_shape = (int(hshape[0]), int(hshape[2]))
+        self.name, self.path = name, path
+        self.observation = dict(observation or {})
+        self._h = self._c = np.zeros((0,), np.float32)
+
+    def reset(self, num_envs: int) -> None:
+        """Zero the recurrent state of ``num_envs`` new episodes."""
+        layers, hidden = self.state_shape
+        self._h = np.zeros((layers, num_envs, hidden), np.float32)
+        self._c = np.zeros_like(self._h)
+
+    def act(self, obs: np.ndarray, env: Any, episode_start: np.ndarray) -> np.ndarray:
+        """Actions (N, 2) in [-1, 1]; rows with ``episode_start`` set begin from a zero state."""
+        obs = np.asarray(obs, np.float64)
+        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
+            raise ValueError(f"expected observations of shape (N, {self.obs_dim}), got {obs.shape}")
+        if self._h.ndim != 3 or self._h.shape[1] != obs.shape[0]:
+            self.reset(obs.shape[0])
+        keep = (1.0 - np.asarray(episode_start, np.float32).reshape(1, -1, 1)).astype(np.float32)
+        action, self._h, self._c = self.session.run(
+            ["action", "h_out", "c_out"],
+            {"obs": obs, "h_in": keep * self._h, "c_in": keep * self._c})
+        return np.asarray(action)
+
+
+def load_export(kind: str, path: str | Path | None) -> Any:
+    """The controller of an export file: ``kind`` ``"onnx"`` (policy.onnx) or ``"numpy"``
+    (policy.npz). The manifest beside it, when there is one, must list the file with the same
+    sha256; its observation settings are those flown.
+
+    Raises:
+        ExportLoadError: no such file, a digest mismatch, or a file that cannot be flown.
+    """
+    suffix = {"onnx": ".onnx", "numpy": ".npz"}[kind]
+    if path is None:
+        raise ExportLoadError(f"--controller {kind} needs --model DIR/policy{suffix} "
+                              "(written by `hgg export`)")
+    p = Path(path)
+    if p.is_dir():
+        p = p / f"policy{suffix}"
+    if not p.is_file():
+        raise ExportLoadError(f"{p}: no such file (write it with `hgg export`)")
+    try:
+        manifest = check_file(p)
+    except ManifestError as exc:
+        raise ExportLoadError(str(exc)) from None
+    observation = (manifest or {}).get("observation", {}).get("settings", {})
+    source = (manifest or {}).get("source", {}).get("name", p.parent.name)
+    if kind == "onnx":
+        return OnnxController(p, f"{source} (onnx)", observation)
+    try:
+        policy = load_npz(p)
+    except ValueError as exc:
+        raise ExportLoadError(str(exc)) from None
+    return NumpyController(policy, f"{source} (numpy)", observation, p)
