@@ -1,0 +1,199 @@
+"""``hgg export``: the ONNX graph and the NumPy forward pass fly the episodes torch flies.
+
+The equivalence test flies torch with ONNX Runtime and NumPy shadowing it (fed the same
+observations and episode starts at every step: their actions must agree to 1e-5), then flies
+each export on its own through the same episodes (success identical, closest approach to 1 cm,
+terminal miss within the float32 rounding floor; see docs/deploy.md): 200 full episodes per
+scenario, Optim and PV=10, in the default suite (about 2 s).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch as th
+
+from hgg.cli import main
+from hgg.common.provenance import file_digest
+from hgg.evaluation import fly_episodes
+from hgg.evaluation.factory import ModelMismatchError, build_controller, check_controller
+from hgg.learn.export.manifest import sha256
+from hgg.learn.export.onnx_controller import ExportLoadError, OnnxController, load_export
+from hgg.learn.export.write import export_for_flight
+from hgg.learn.policy_io import SHIPPED_MODEL_DIR, load_policy
+
+ACTION_TOL = 1e-5
+"""Largest per-step action difference from torch (the issue's bound)."""
+CLOSEST_TOL_M = 0.01
+"""Closest-approach miss agreement [m]."""
+MISS_FLOOR_M = 0.25
+"""Terminal-miss agreement [m]: the spread that a +-1 ulp change of torch's own float32
+actions already gives over these episodes (up to 0.13 m measured; docs/deploy.md)."""
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """The shipped policy, exported."""
+    th.set_num_threads(1)
+    out = tmp_path_factory.mktemp("export") / "optim"
+    manifest = export_for_flight(SHIPPED_MODEL_DIR, out)
+    return out, manifest
+
+
+class Shadow:
+    """Torch flies; ONNX Runtime and NumPy see the same inputs; the worst difference is kept."""
+
+    def __init__(self, torch_ctrl, others):
+        self.ref, self.others = torch_ctrl, others
+        self.observation, self.obs_dim = torch_ctrl.observation, torch_ctrl.obs_dim
+        self.worst = {o.name: 0.0 for o in others}
+        self.steps = 0
+
+    def reset(self, n):
+        for c in (self.ref, *self.others):
+            c.reset(n)
+
+    def act(self, obs, env, starts):
+        ref = self.ref.act(obs, env, starts)
+        for o in self.others:
+            self.worst[o.name] = max(self.worst[o.name],
+                                     float(np.abs(o.act(obs, env, starts) - ref).max()))
+        self.steps += 1
+        return ref
+
+
+def _metrics(infos):
+    return (np.array([i["miss_m"] for i in infos]), np.array([i["miss_closest_m"] for i in infos]),
+            np.array([bool(i["success"]) for i in infos]))
+
+
+def _check_equivalence(folder, scenario, n):
+    exports = [load_export("onnx", folder / "policy.onnx"), load_export("numpy", folder)]
+    shadow = Shadow(load_policy(SHIPPED_MODEL_DIR), exports)
+    miss, closest, success = _metrics(fly_episodes(shadow, n, scenario, seed=10_000_000))
+    assert shadow.steps > 100  # full episodes were flown
+    for name, worst in shadow.worst.items():
+        assert worst <= ACTION_TOL, f"{name}: action differs from torch by {worst:.3g}"
+    for ctrl in exports:
+        m, c, s = _metrics(fly_episodes(ctrl, n, scenario, seed=10_000_000))
+        assert (s == success).all(), ctrl.name
+        assert np.abs(c - closest).max() <= CLOSEST_TOL_M, ctrl.name
+        assert np.abs(m - miss).max() <= MISS_FLOOR_M, ctrl.name
+
+
+@pytest.mark.parametrize("scenario", ["Optim", "PV=10"])
+def test_exports_fly_the_torch_episodes(exported, scenario):
+    _check_equivalence(exported[0], scenario, 200)
+
+
+def test_manifest_says_what_the_files_are(exported):
+    out, m = exported
+    for name in ("policy.onnx", "policy.npz"):
+        assert m["files"][name]["sha256"] == sha256(out / name)
+    assert json.loads((out / "manifest.json").read_text()) == m
+    assert m["source"]["model_sha256"] == file_digest(SHIPPED_MODEL_DIR)
+    assert m["onnx"]["opset"] == 17
+    fields = m["observation"]["fields"]
+    assert [f["name"] for f in fields] == ["v_err_east", "v_err_north", "v_err_up", "d", "V",
+                                            "psi_err", "h_err", "alpha", "sigma"]
+    assert all(f["unit"] for f in fields)
+    assert [a["name"] for a in m["action"]["fields"]] == ["bank_rate", "aoa_rate"]
+    assert m["action"]["fields"][0]["scale_deg_s"] == 10.0
+    assert m["guidance_period_s"] == 5.0
+    assert m["recurrent_state"]["initial"] == "zeros"
+    assert m["recurrent_state"]["shape"] == [1, "N", 42]
+    assert m["versions"]["onnxruntime"] and m["versions"]["numpy"]
+    assert m["self_check_max_abs_action_diff"] <= ACTION_TOL
+
+
+def test_rate_command_is_the_scaled_clipped_action(exported):
+    out, m = exported
+    ctrl = OnnxController(out / "policy.onnx")
+    mean = np.array(m["observation"]["normaliser"]["mean"])
+    obs = np.repeat(mean[None], 3, axis=0) * np.array([[1.0], [3.0], [-5.0]])
+    h = np.zeros((1, 3, 42), np.float32)
+    action, rate = ctrl.session.run(["action", "rate_cmd"], {"obs": obs, "h_in": h, "c_in": h})
+    assert np.abs(action).max() <= 1.0
+    scale = [a["scale_rad_s"] for a in m["action"]["fields"]]
+    np.testing.assert_allclose(rate, action * np.float32(scale), rtol=1e-6)
+
+
+def test_numpy_forward_imports_no_torch(exported):
+    code = ("import sys; from hgg.evaluation.factory import build_controller; "
+            f"c = build_controller('numpy', {str(exported[0])!r}); "
+            "import numpy as np; c.reset(2); a = c.act(np.ones((2, 9)), None, np.ones(2)); "
+            "assert a.shape == (2, 2); assert 'torch' not in sys.modules, 'torch imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_refuses_a_file_changed_after_export(exported, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(exported[0], copy)
+    data = bytearray((copy / "policy.onnx").read_bytes())
+    data[-1] ^= 1
+    (copy / "policy.onnx").write_bytes(bytes(data))
+    with pytest.raises(ExportLoadError, match="sha256 .* does not match"):
+        load_export("onnx", copy / "policy.onnx")
+    assert main(["eval", "--controller", "onnx", "--model", str(copy / "policy.onnx"),
+                 "--scenarios", "Optim", "--episodes", "2", "--out", str(tmp_path / "r")]) == 3
+
+
+def test_refuses_a_graph_without_the_state_inputs(tmp_path):
+    from onnx import TensorProto, helper, save
+
+    x = helper.make_tensor_value_info("obs", TensorProto.DOUBLE, ["N", 9])
+    y = helper.make_tensor_value_info("action", TensorProto.DOUBLE, ["N", 9])
+    graph = helper.make_graph([helper.make_node("Identity", ["obs"], ["action"])], "g", [x], [y])
+    save(helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)]),
+         tmp_path / "policy.onnx")
+    with pytest.raises(ExportLoadError, match="no input h_in, c_in"):
+        load_export("onnx", tmp_path / "policy.onnx")
+
+
+def test_refuses_a_wrong_observation_size(exported, tmp_path):
+    with np.load(exported[0] / "policy.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    for k in ("obs_mean", "obs_std"):
+        arrays[k] = np.concatenate([arrays[k], np.ones(3)])
+    arrays["feat0.W"] = np.concatenate([arrays["feat0.W"], np.zeros((90, 3), np.float32)], 1)
+    np.savez(tmp_path / "policy.npz", **arrays)  # no manifest: nothing vouches for 12 inputs
+    ctrl = build_controller("numpy", str(tmp_path / "policy.npz"))
+    with pytest.raises(ModelMismatchError, match="size 12, but the glide env produces 9"):
+        check_controller(ctrl)
+
+
+def test_cli_exports_the_wide_policy_and_evaluates_it(tmp_path, capsys):
+    wide = SHIPPED_MODEL_DIR.parent / "ppo_lstm_wide"
+    assert main(["export", "--model", str(wide), "--out", str(tmp_path / "wide")]) == 0
+    assert "opset 17" in capsys.readouterr().out
+    assert main(["eval", "--controller", "numpy", "--model", str(tmp_path / "wide"),
+                 "--scenarios", "Optim", "--episodes", "4", "--no-progress",
+                 "--out", str(tmp_path / "r")]) == 0
+    assert (tmp_path / "r" / "episodes.csv").is_file()
+    assert main(["eval", "--controller", "onnx", "--model", str(tmp_path / "none.onnx"),
+                 "--out", str(tmp_path / "r2")]) == 3
+
+
+def test_exports_an_sb3_checkpoint_with_two_lstm_layers(tmp_path):
+    """sb3-contrib's own MlpLstmPolicy (no features layer, 64-64 head), two stacked layers."""
+    from sb3_contrib import RecurrentPPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from hgg.envs.vec import GlideVecEnv
+
+    th.set_num_threads(1)
+    env = VecNormalize(GlideVecEnv(4, seed=3), gamma=0.99)
+    model = RecurrentPPO("MlpLstmPolicy", env, n_steps=16, batch_size=64, n_epochs=1, seed=0,
+                         policy_kwargs={"lstm_hidden_size": 16, "n_lstm_layers": 2})
+    model.learn(64)
+    model.save(tmp_path / "model.zip")
+    env.save(str(tmp_path / "model_vecnormalize.pkl"))
+    m = export_for_flight(tmp_path / "model.zip", tmp_path / "out")
+    assert m["recurrent_state"]["shape"] == [2, "N", 16]
+    assert [d["kind"] for d in m["layers"]] == ["lstm", "lstm", "dense", "dense", "dense"]
+    assert m["self_check_max_abs_action_diff"] <= ACTION_TOL
