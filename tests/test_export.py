@@ -197,3 +197,15 @@ def test_exports_an_sb3_checkpoint_with_two_lstm_layers(tmp_path):
     assert m["recurrent_state"]["shape"] == [2, "N", 16]
     assert [d["kind"] for d in m["layers"]] == ["lstm", "lstm", "dense", "dense", "dense"]
     assert m["self_check_max_abs_action_diff"] <= ACTION_TOL
+
+
+def test_bench_prints_the_latency_table():
+    from hgg.experiments import bench
+
+    result: dict = {}
+    text = bench._deploy_part(result)
+    assert [r["runtime"].split(" (")[0] for r in result["deploy"]] == ["torch", "ONNX Runtime",
+                                                                       "NumPy"]
+    assert all(r["p50_ms"] <= r["p99_ms"] <= r["max_ms"] and r["model_bytes"] > 0
+               for r in result["deploy"])
+    assert "Target p99 <= 0.1 ms" in text

@@ -7,8 +7,9 @@ through ``gymnasium.make`` (one episode at a time, as a user would step it) and 
 ``parallel="always"`` (the threaded kernel at every step), the last three also with the other
 cores kept busy by spinning processes that the benchmark starts and stops, which is where
 unconditional threads fall far behind; then training steps per second of stock sb3-contrib RecurrentPPO and hgg's fused learner
-(:mod:`hgg.experiments.bench_learner`). Each figure is the best of several repeats, which filters out
-interference from other processes; the load average at the start is printed beside it.
+(:mod:`hgg.experiments.bench_learner`); then the latency of one guidance step of the
+exported policy in torch, ONNX Runtime and NumPy (:mod:`hgg.experiments.bench_deploy`).
+Each figure is the best of several repeats, which filters out interference from other processes; the load average at the start is printed beside it.
 Writes ``bench.md`` and ``bench.json`` to ``--out``.
 
 This is a measurement, not a test: it asserts nothing.
@@ -178,12 +179,30 @@ def _markdown(rows: list[dict[str, Any]], cols: list[str]) -> str:
     return head + body
 
 
+def _deploy_part(result: dict[str, Any]) -> str:
+    """The exported policy's latency table (printed; stored in ``result["deploy"]``)."""
+    try:
+        from hgg.experiments import bench_deploy
+
+        rows = bench_deploy.run()
+    except ImportError as exc:  # onnx / onnxruntime are the optional extra hgg[deploy]
+        print(f"export latency unavailable ({exc}); pip install 'hgg[deploy]'")
+        return ""
+    result["deploy"] = rows
+    part = ("\n## Exported policy: one guidance step (one observation per call, one thread)\n\n"
+            + bench_deploy.markdown(rows))
+    print(part, flush=True)
+    return part
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmarks and write the tables."""
     parser = argparse.ArgumentParser(prog="python -m hgg.experiments.bench", description=__doc__)
     parser.add_argument("--out", default="bench_out", help="output folder")
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--no-learner", action="store_true", help="skip the learner benchmark")
+    parser.add_argument("--no-deploy", action="store_true",
+                        help="skip the exported policy's latency table")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -213,6 +232,8 @@ def main(argv: list[str] | None = None) -> int:
             part += _markdown(learn_rows, cols)
             print(part, flush=True)
             text += part
+    if not args.no_deploy:
+        text += _deploy_part(result)
     (out / "bench.md").write_text(text)
     (out / "bench.json").write_text(json.dumps(result, indent=2))
     print(f"wrote {out / 'bench.md'}")
