@@ -31,7 +31,8 @@ def flight_observations(ctrl: Any, episodes: int = 4) -> tuple[np.ndarray, np.nd
     from hgg.model.scenarios import scenario_for
 
     env = GlideVecEnv(1, scenario_for(ctrl, "Optim"), seed=10_000_000)
-    obs, starts, out_o, out_s = env.reset(), np.ones(1, bool), [], []
+    obs: Any = env.reset()
+    starts, out_o, out_s = np.ones(1, bool), [], []
     ctrl.reset(1)
     done = 0
     while done < episodes:

@@ -42,7 +42,7 @@ def observation_fields(s: Scenario) -> list[dict[str, Any]]:
     axes = ("along", "left", "up") if track else ("east", "north", "up")
     frame = ("the reference track's frame (along, to its left, up)" if track
              else "the local east-north-up frame")
-    out = [{"name": f"v_err_{ax}", "unit": "m/s",
+    out: list[dict[str, Any]] = [{"name": f"v_err_{ax}", "unit": "m/s",
             "meaning": f"velocity-field error v - v_ref, {ax} component, in {frame}"}
            for ax in axes]
     out += [

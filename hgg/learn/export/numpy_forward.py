@@ -99,7 +99,8 @@ def step(p: NumpyPolicy, obs: np.ndarray, h: np.ndarray, c: np.ndarray
     """
     x = normalise(obs, p.mean, p.std, p.clip)
     a = p.arrays
-    hs, cs = [], []
+    hs: list[np.ndarray] = []
+    cs: list[np.ndarray] = []
     for layer in p.layers:
         n = layer["name"]
         if layer["kind"] == "lstm":
@@ -157,7 +158,8 @@ class NumpyController:
         self.name = name
         self.observation = dict(observation or {})
         self.path = path
-        self._h = self._c = np.zeros((0,), F32)
+        self._h: np.ndarray = np.zeros((0, 0, 0), F32)
+        self._c: np.ndarray = self._h
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""

@@ -72,7 +72,8 @@ class OnnxController:
         self.state_shape = (int(hshape[0]), int(hshape[2]))
         self.name, self.path = name, path
         self.observation = dict(observation or {})
-        self._h = self._c = np.zeros((0,), np.float32)
+        self._h: np.ndarray = np.zeros((0, 0, 0), np.float32)
+        self._c: np.ndarray = self._h
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""

@@ -113,7 +113,8 @@ def build_model(a: dict[str, np.ndarray], doc: str = "") -> onnx.ModelProto:
     n_layers, hidden = len(lstm), int(lstm[0]["hidden"])
     g = _Graph()
     x = _normaliser(g, a)
-    hs, cs = [], []
+    hs: list[str] = []
+    cs: list[str] = []
     for layer in layers:
         if layer["kind"] == "lstm":
             x, c = _lstm(g, x, len(hs), layer, a)

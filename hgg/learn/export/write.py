@@ -125,7 +125,7 @@ def export_for_flight(model: str | Path | None, out: str | Path) -> dict[str, An
     arrays = actor_arrays(ctrl, scale, str(src))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    np.savez(out / "policy.npz", **arrays)
+    np.savez(out / "policy.npz", **arrays)  # type: ignore[arg-type]
     proto = build_model(arrays, doc=f"hgg export of {src} (see manifest.json)")
     (out / "policy.onnx").write_bytes(proto.SerializeToString())
     with th.no_grad():
