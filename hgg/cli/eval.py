@@ -35,8 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="comma-separated scenario names (default: all Table 7 rows)")
     add_common_arguments(p, 1000)
     p.add_argument("--controller", default="policy",
-                   help="policy, lqr, npc, module:factory, or bench (a timing stand-in for "
-                   "--benchmark)")
+                   help="policy, lqr, npc, onnx or numpy (an `hgg export` file as --model), "
+                   "module:factory, or bench (a timing stand-in for --benchmark)")
     p.add_argument("--model", default=None,
                    help="policy file (default: the shipped policy); the LQR's reference")
     p.add_argument("--out", default=None, help="results folder (episodes.csv, tables)")

@@ -33,8 +33,10 @@ ACTIVATIONS: dict[type[nn.Module], str] = {nn.Tanh: "tanh", nn.ReLU: "relu",
 """Activation modules the export knows, by the name the layout gives them."""
 
 
-def _dense_stack(module: nn.Module, prefix: str, where: str) -> list[tuple[dict[str, Any], dict]]:
-    """Dense layers of a Sequential-like module (Linear, activation, Flatten leaves in order).
+def _dense_stack(module: nn.Module, prefix: str, where: str, numbered: bool = True
+                 ) -> list[tuple[dict[str, Any], dict]]:
+    """Dense layers of a Sequential-like module (Linear, activation, Flatten leaves in order),
+    named ``<prefix><k>`` (``numbered``) or ``<prefix>``.
 
     Returns:
         ``[(layer description, arrays), ...]``; an activation attaches to the Linear before it.
@@ -47,7 +49,7 @@ def _dense_stack(module: nn.Module, prefix: str, where: str) -> list[tuple[dict[
         if isinstance(leaf, nn.Flatten):
             continue  # observations are already flat vectors
         if isinstance(leaf, nn.Linear):
-            name = f"{prefix}{len(layers)}"
+            name = f"{prefix}{len(layers)}" if numbered else prefix
             arrays = {f"{name}.W": leaf.weight.detach().numpy().astype(np.float32),
                       f"{name}.b": (leaf.bias.detach().numpy() if leaf.bias is not None
                                     else np.zeros(leaf.out_features)).astype(np.float32)}
@@ -111,12 +113,10 @@ def actor_arrays(ctrl: PolicyController, rate_scale: np.ndarray,
     layers = (_dense_stack(policy.pi_features_extractor, "feat", where)
               + _lstm_layers(policy.lstm_actor, where)
               + _dense_stack(policy.mlp_extractor.policy_net, "pi", where))
-    action = _dense_stack(policy.action_net, "action", where)
+    action = _dense_stack(policy.action_net, "action", where, numbered=False)
     if len(action) != 1:
         raise PolicyLoadError(f"{where}: the action head is not one Linear layer")
-    action[0][0]["name"] = "action"
-    (desc, arrays), = action
-    layers.append((desc, {k.replace("action0", "action"): v for k, v in arrays.items()}))
+    layers += action
     out: dict[str, np.ndarray] = dict(_normaliser(ctrl))
     out["rate_scale"] = np.asarray(rate_scale, np.float64).reshape(2)
     out["layout"] = np.array(json.dumps([d for d, _ in layers]))
