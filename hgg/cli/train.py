@@ -59,4 +59,6 @@ def run(args: argparse.Namespace) -> int:
         checkpoint=args.checkpoint,
     )
     print(f"run: {out['run_dir']}  steps: {out['timesteps']:,}  wall: {out['wall_s']:.0f} s")
+    if out.get("verdict") is not None:
+        print(out["verdict"]["line"])
     return 130 if out["interrupted"] else 0

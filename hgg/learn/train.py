@@ -12,6 +12,10 @@ Each run gets its own folder ``runs/<env>_<config>_<seed>_<time>/`` holding:
   normalisation statistics), ``best/`` and ``best_model.zip`` from the periodic evaluation,
   ``final/`` (exported policy) and ``final_model.zip`` at the end.
 
+When a segment finishes, the run compares its kept check with the paper's Optim bar
+(:mod:`hgg.learn.verdict`): the verdict goes into ``meta.json`` (``verdict``) and is the last
+line ``hgg train`` prints, naming each figure that misses and by how much.
+
 ``hgg train --resume RUN`` reloads the newest checkpoint of RUN and continues with the same
 step counter, optimizer state, schedules (including the KL servo's factors) and normalisation
 statistics, logging into the same TensorBoard run. With ``--config C`` the learning rate and
@@ -64,7 +68,9 @@ from hgg.learn.run_folder import (
     new_meta,
     read_meta,
     write_config,
+    write_meta,
 )
+from hgg.learn.verdict import kept_check, verdict
 
 __all__ = [
     "RUNS_DIR",
@@ -154,13 +160,23 @@ def train(
                   seg.model.num_timesteps, seg.from_checkpoint)
     ckpt_cb, callbacks = _callbacks(seg, checkpoint_freq, extra_callbacks, progress)
     interrupted, wall = _learn_and_save(seg, callbacks, ckpt_cb)
+    judged = None if interrupted else _judge(seg)
     return {
         "run_dir": str(seg.run_dir),
         "timesteps": int(seg.model.num_timesteps),
         "wall_s": wall,
         "interrupted": interrupted,
         "model": seg.model,
+        "verdict": judged,
     }
+
+
+def _judge(seg: _Segment) -> dict[str, Any]:
+    """The kept policy against the Optim bar (:mod:`hgg.learn.verdict`), also in meta.json."""
+    judged = verdict(kept_check(seg.run_dir))
+    seg.meta["verdict"] = judged
+    write_meta(seg.run_dir, seg.meta)
+    return judged
 
 
 def _start(config: str | Path | None, seed: int, n_timesteps: int | None,
