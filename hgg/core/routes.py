@@ -13,7 +13,7 @@ renormalised onto the unit sphere. We chose this over a tangent-plane projection
   under any rotation), whereas a gnomonic or azimuthal projection makes the curve's shape
   depend on where the plane touches, and distorts badly at the 60-85 deg arcs of Table 1;
 - it is singular only where the interpolated vector passes through the Earth's centre, i.e.
-  for consecutive knots (nearly) antipodal, which :func:`check_route` refuses;
+  for consecutive knots (nearly) antipodal: :func:`check_route` refuses legs over 170 deg;
 - with no waypoints the two-knot spline is the straight chord from vehicle to target, whose
   renormalisation *is* the great-circle arc, so psi_ref and the range to go reduce exactly to
   Eq. 15's heading and the great-circle distance (tested to 1e-9 rad).
@@ -47,11 +47,14 @@ import numpy as np
 from hgg.core._jit import jit
 from hgg.core.geometry import east_north, unit_vector
 
-# Gauss-Legendre nodes and weights on [0, 1] for the arc length of one spline segment. With 16
-# nodes the length of a great-circle chord of 90 deg is exact to round-off.
+# Gauss-Legendre nodes and weights on [0, 1] for the arc length, applied to pieces of at most
+# GL_PIECE of parameter. The speed of a long chord peaks where it passes near the centre; with
+# 16 nodes per 30 deg the length of a great-circle chord is exact to 1e-10 up to MAX_LEG_ARC.
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 GL_NODES = 0.5 * (_GL_X + 1.0)
 GL_WEIGHTS = 0.5 * _GL_W
+GL_PIECE = np.pi / 6.0
+MAX_LEG_ARC = 170.0 * np.pi / 180.0  # longest leg between consecutive knots [rad]
 
 # Knots closer than this on the unit sphere [rad] (about 6 mm on the Earth) are merged: the
 # vehicle on top of a waypoint it has not yet passed would otherwise give a zero-length leg.
@@ -194,17 +197,20 @@ def heading_of(lon, lat, s, pts, m):  # type: ignore[no-untyped-def]
 def length_of(s, pts, m, q0):  # type: ignore[no-untyped-def]
     """Arc length on the unit sphere of a fitted curve from parameter ``q0`` to its end [rad].
 
-    Gauss-Legendre quadrature of the curve's speed, :data:`GL_NODES` per segment.
+    Gauss-Legendre quadrature of the curve's speed, :data:`GL_NODES` per piece of at most
+    :data:`GL_PIECE` of each segment.
     """
     total = 0.0
     for i in range(s.shape[0] - 1):
         lo = max(s[i], q0)
         if lo >= s[i + 1]:
             continue
-        h = s[i + 1] - lo
-        for j in range(GL_NODES.shape[0]):
-            _, _, _, tx, ty, tz = curve_point(s, pts, m, lo + GL_NODES[j] * h)
-            total += GL_WEIGHTS[j] * h * np.sqrt(tx * tx + ty * ty + tz * tz)
+        pieces = 1 + int((s[i + 1] - lo) / GL_PIECE)
+        h = (s[i + 1] - lo) / pieces
+        for p in range(pieces):
+            for j in range(GL_NODES.shape[0]):
+                _, _, _, tx, ty, tz = curve_point(s, pts, m, lo + (p + GL_NODES[j]) * h)
+                total += GL_WEIGHTS[j] * h * np.sqrt(tx * tx + ty * ty + tz * tz)
     return total
 
 
@@ -378,12 +384,15 @@ def check_route(lon0: float, lat0: float, wlon: np.ndarray, wlat: np.ndarray, tl
     knots = np.array([unit_vector(lo, la) for lo, la in
                       zip(np.r_[lon0, wlon, tlon], np.r_[lat0, wlat, tlat], strict=True)])
     total = float(arc_between(*knots[0], *knots[-1]))
-    if total < MIN_KNOT_ARC or total > np.pi - 1e-6:
+    if total < MIN_KNOT_ARC or total > MAX_LEG_ARC:
         raise RouteError(f"route: start and target are {np.degrees(total):.6g} deg apart; "
-                         "they must be distinct and not antipodal")
+                         f"they must be distinct and at most {np.degrees(MAX_LEG_ARC):.4g} deg "
+                         "apart (not antipodal)")
     for i in range(len(knots) - 1):
-        if arc_between(*knots[i], *knots[i + 1]) > np.pi - 1e-3:
-            raise RouteError(f"route leg {i}: its ends are nearly antipodal")
+        leg = float(arc_between(*knots[i], *knots[i + 1]))
+        if leg > MAX_LEG_ARC:
+            raise RouteError(f"route leg {i}: {np.degrees(leg):.4g} deg long, more than "
+                             f"{np.degrees(MAX_LEG_ARC):.4g} deg (nearly antipodal ends)")
     a = along_track(lon0, lat0, tlon, tlat, wlon, wlat)
     for i, ai in enumerate(a):
         if ai <= 0.0:
