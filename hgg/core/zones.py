@@ -196,7 +196,7 @@ def plan_route(lon0: float, lat0: float, tlon: float, tlat: float, zones: Sequen
         if rnd == max_rounds:
             break
         scale[short] = np.where(scale[short] == 0.0, 1.0, 1.2 * scale[short])
-        pts = []
+        pts: list[np.ndarray] = []
         for k in np.flatnonzero(scale):
             c = np.array(unit_vector(clon[k], clat[k]))
             side = -1.0 if np.dot(c, nrm) > 0.0 else 1.0
