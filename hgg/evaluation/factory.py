@@ -24,7 +24,7 @@ LQR_MISSIONS = ("lat0", "lat30", "nearest")
 """Reference names :func:`hgg.baselines.lqr.tracker.make_lqr_controller` takes besides a file."""
 NPC_VARIANTS = ("filters", "no-filters")
 """``--model`` values of the NPC (:func:`hgg.baselines.npc.make_npc_controller`)."""
-EXPORT_KINDS = {"onnx": ".onnx", "numpy": ".npz"}
+EXPORT_KINDS = ("onnx", "numpy")  # their files: hgg.learn.export.onnx_controller.EXPORT_SUFFIX
 """Kinds that fly an ``hgg export`` file (:func:`hgg.learn.export.onnx_controller.load_export`),
 with the file's suffix."""
 
@@ -146,16 +146,13 @@ def _check_export_file(kind: str, path: str | None) -> None:
     Raises:
         ModelRefusedError: no path, no such file, or a file of the other kind.
     """
-    suffix = EXPORT_KINDS[kind]
-    if path is None:
-        raise ModelRefusedError(f"--controller {kind} needs --model DIR/policy{suffix} "
-                                "(written by `hgg export`)")
-    p = Path(path)
-    if p.is_dir():
-        p = p / f"policy{suffix}"
-    if not p.is_file():
-        raise ModelRefusedError(f"{p}: no such file (write it with `hgg export --model ... "
-                                "--out DIR`)")
+    from hgg.learn.export.onnx_controller import EXPORT_SUFFIX, ExportLoadError, export_path
+
+    try:
+        p = export_path(kind, path)
+    except ExportLoadError as exc:
+        raise ModelRefusedError(str(exc)) from None
+    suffix = EXPORT_SUFFIX[kind]
     if p.suffix != suffix:
         raise ModelRefusedError(f"{p}: --controller {kind} flies a {suffix} file written by "
                                 "`hgg export`")

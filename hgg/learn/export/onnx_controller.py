@@ -95,6 +95,30 @@ class OnnxController:
         return np.asarray(action)
 
 
+EXPORT_SUFFIX: dict[str, str] = {"onnx": ".onnx", "numpy": ".npz"}
+"""Controller kind -> the export file it flies (``policy<suffix>``)."""
+
+
+def export_path(kind: str, path: str | Path | None) -> Path:
+    """The export file of ``kind`` that ``--model`` names: the file, or ``policy<suffix>``
+    inside a folder.
+
+    Raises:
+        ExportLoadError: no path, or no such file.
+    """
+    suffix = EXPORT_SUFFIX[kind]
+    if path is None:
+        raise ExportLoadError(f"--controller {kind} needs --model DIR/policy{suffix} "
+                              "(written by `hgg export`)")
+    p = Path(path)
+    if p.is_dir():
+        p = p / f"policy{suffix}"
+    if not p.is_file():
+        raise ExportLoadError(f"{p}: no such file (write it with `hgg export --model ... "
+                              "--out DIR`)")
+    return p
+
+
 def load_export(kind: str, path: str | Path | None) -> Any:
     """The controller of an export file: ``kind`` ``"onnx"`` (policy.onnx) or ``"numpy"``
     (policy.npz). The manifest beside it, when there is one, must list the file with the same
@@ -103,15 +127,7 @@ def load_export(kind: str, path: str | Path | None) -> Any:
     Raises:
         ExportLoadError: no such file, a digest mismatch, or a file that cannot be flown.
     """
-    suffix = {"onnx": ".onnx", "numpy": ".npz"}[kind]
-    if path is None:
-        raise ExportLoadError(f"--controller {kind} needs --model DIR/policy{suffix} "
-                              "(written by `hgg export`)")
-    p = Path(path)
-    if p.is_dir():
-        p = p / f"policy{suffix}"
-    if not p.is_file():
-        raise ExportLoadError(f"{p}: no such file (write it with `hgg export`)")
+    p = export_path(kind, path)
     try:
         manifest = check_file(p)
     except ManifestError as exc:
