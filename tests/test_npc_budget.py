@@ -27,8 +27,8 @@ def test_budget_two_settings(tmp_path):
     assert len(tables) == 2
     rows = [ln for ln in tables[0].splitlines() if ln.startswith("| ")]
     assert len(rows) == 1 + 2  # header, two settings
-    # 12 columns: 13 unescaped bars (the header escapes those inside |x|)
-    assert all(len(re.findall(r"(?<!\\)\|", r)) == 13 for r in rows)
+    # 13 columns: 14 unescaped bars (the header escapes those inside |x|)
+    assert all(len(re.findall(r"(?<!\\)\|", r)) == 14 for r in rows)
     assert "| corrector tolerance | tol 50 m |" in md
     check = pd.read_csv(out / "predictor.csv")
     assert set(check["dt_s"]) == {10.0, 5.0, 2.0, 1.0}

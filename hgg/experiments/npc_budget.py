@@ -105,6 +105,9 @@ def run_setting(st: Setting, scenarios: Sequence[str], episodes: dict[str, int],
         df.insert(0, "setting", st.name)
         df["ms_per_episode"] = 1e3 * c["total_s"] / n
         df["predictions_per_episode"] = c["predictions"] / n
+        # Ideal: the cross-range at which the last cycle predicted the pass (terminal phase;
+        # 0 where it never ran), to set beside the flown closest approach
+        df["pred_xr_last_m"] = ctrl.history[-1]["xr"] if ctrl.history else float("nan")
         frames.append(df)
     return pd.concat(frames, ignore_index=True), ctrl
 
@@ -170,25 +173,29 @@ def _summary(df: pd.DataFrame) -> dict[str, float]:
     return {"miss": df["miss_m"].mean(), "closest": df["miss_closest_m"].mean(),
             "closest_max": df["miss_closest_m"].max(), "alt": df["alt_err_m"].abs().mean(),
             "speed": df["speed_err_mps"].abs().mean(), "succ": 100.0 * df["success"].mean(),
-            "ms": df["ms_per_episode"].iloc[0], "npred": df["predictions_per_episode"].iloc[0]}
+            "ms": df["ms_per_episode"].iloc[0], "npred": df["predictions_per_episode"].iloc[0],
+            "xr": df["pred_xr_last_m"].iloc[0]}
 
 
 def budget_table(df: pd.DataFrame, dispersed: str = "ICV") -> str:
-    """The budget as a Markdown table: per setting, Ideal's miss and closest approach, then
+    """The budget as a Markdown table: per setting, Ideal's miss, closest approach and the
+    cross-range of the pass its last guidance cycle predicted, then
     the dispersed set's means (miss, closest approach, its max, |altitude error|, |speed
     error|), success and the NPC's cost per episode."""
     n = int((df["scenario"] == dispersed).sum() / max(df["setting"].nunique(), 1))
-    head = (f"| Term | Setting | Ideal miss (m) | Ideal closest (m) | {dispersed} miss μ (m) "
+    head = (f"| Term | Setting | Ideal miss (m) | Ideal closest (m) "
+            f"| Ideal last predicted \\|cross-range\\| (m) | {dispersed} miss μ (m) "
             f"| {dispersed} closest μ (m) | closest max (m) | \\|alt err\\| μ (m) "
             f"| \\|V err\\| μ (m/s) | success % | ms/episode ({dispersed}) "
             f"| predictions/episode |")
-    lines = [f"<!-- {dispersed}: {n} episodes per setting -->", head, "|" + "---|" * 12]
+    lines = [f"<!-- {dispersed}: {n} episodes per setting -->", head, "|" + "---|" * 13]
     for name in dict.fromkeys(df["setting"]):
         d = df[df["setting"] == name]
         i = _summary(d[d["scenario"] == "Ideal"])
         s = _summary(d[d["scenario"] == dispersed])
         lines.append(
             f"| {d['term'].iloc[0]} | {name} | {i['miss']:.1f} | {i['closest']:.1f} "
+            f"| {abs(i['xr']):.1f} "
             f"| {s['miss']:.1f} | {s['closest']:.1f} | {s['closest_max']:.0f} "
             f"| {s['alt']:.1f} | {s['speed']:.1f} | {s['succ']:.0f} | {s['ms']:.0f} "
             f"| {s['npred']:.0f} |")
