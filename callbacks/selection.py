@@ -13,8 +13,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-__all__ = ["BestSoFar", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "apply_rule", "meets_bar",
-           "reselect", "selection_key"]
+__all__ = ["AT_LEAST", "BestSoFar", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "apply_rule",
+           "meets_bar", "reselect", "selection_key", "within_bar"]
 
 OPTIM_BAR: dict[str, float] = {
     "success_rate": 0.999, "violation_rate": 0.0, "miss_mean_m": 47.0, "miss_max_m": 135.0,
@@ -26,14 +26,18 @@ PAPER_SPEED_ERR_MPS = 44.0
 from round 7 on (``speed_bar_mps`` of :func:`selection_key`)."""
 
 
+AT_LEAST: frozenset[str] = frozenset({"success_rate"})
+"""Summary keys whose bar is a floor; every other bar figure is a ceiling."""
+
+
+def within_bar(key: str, value: float, limit: float) -> bool:
+    """Whether one figure of a summary is on the passing side of its limit (the limit passes)."""
+    return value >= limit if key in AT_LEAST else value <= limit
+
+
 def meets_bar(summary: dict[str, Any], bar: dict[str, float] = OPTIM_BAR) -> bool:
     """Whether a check's summary clears the Optim bar (success and violations, miss mean/max)."""
-    return (
-        summary["success_rate"] >= bar["success_rate"]
-        and summary["violation_rate"] <= bar["violation_rate"]
-        and summary["miss_mean_m"] <= bar["miss_mean_m"]
-        and summary["miss_max_m"] <= bar["miss_max_m"]
-    )
+    return all(within_bar(key, summary[key], limit) for key, limit in bar.items())
 
 
 def selection_key(summary: dict[str, Any], success_bar: float = 0.998,

@@ -63,12 +63,9 @@ def best_check_metrics(run_dir: Path) -> dict[str, float]:
     The best check is the last one marked ``best`` (selection by
     :class:`callbacks.evaluation.DeterministicEvalCallback`'s rule, over all segments).
     """
-    from hgg.common.atomic import read_jsonl
+    from hgg.learn.verdict import kept_check
 
-    best = None
-    for e in read_jsonl(run_dir / "evaluations.jsonl"):
-        if e.get("best"):
-            best = e
+    best = kept_check(run_dir)
     if best is None:
         return {}
     out = {}

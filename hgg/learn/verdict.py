@@ -21,30 +21,30 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from callbacks.selection import OPTIM_BAR, PAPER_SPEED_ERR_MPS
+from callbacks.selection import OPTIM_BAR, PAPER_SPEED_ERR_MPS, within_bar
 
 __all__ = ["BAR_FIGURES", "Shortfall", "kept_check", "verdict"]
 
 
 @dataclass(frozen=True)
 class Figure:
-    """One figure of the bar: a check key, its limit, which side passes, how it is printed."""
+    """One figure of the bar: a check key, its limit and how it is printed (which side of the
+    limit passes is :func:`callbacks.selection.within_bar`'s)."""
 
     key: str
     label: str
     limit: float
-    at_least: bool  # True: the value must be >= limit; False: <= limit
     scale: float  # check value -> printed value (fractions -> per cent)
     unit: str
 
 
 #: the figures of the bar, in the order they are reported
 BAR_FIGURES: tuple[Figure, ...] = (
-    Figure("success_rate", "success", OPTIM_BAR["success_rate"], True, 100.0, " %"),
-    Figure("violation_rate", "violations", OPTIM_BAR["violation_rate"], False, 100.0, " %"),
-    Figure("miss_mean_m", "mean miss", OPTIM_BAR["miss_mean_m"], False, 1.0, " m"),
-    Figure("miss_max_m", "max miss", OPTIM_BAR["miss_max_m"], False, 1.0, " m"),
-    Figure("speed_err_mean_mps", "mean abs(V err)", PAPER_SPEED_ERR_MPS, False, 1.0, " m/s"),
+    Figure("success_rate", "success", OPTIM_BAR["success_rate"], 100.0, " %"),
+    Figure("violation_rate", "violations", OPTIM_BAR["violation_rate"], 100.0, " %"),
+    Figure("miss_mean_m", "mean miss", OPTIM_BAR["miss_mean_m"], 1.0, " m"),
+    Figure("miss_max_m", "max miss", OPTIM_BAR["miss_max_m"], 1.0, " m"),
+    Figure("speed_err_mean_mps", "mean abs(V err)", PAPER_SPEED_ERR_MPS, 1.0, " m/s"),
 )
 
 ADVICE = ("what to try: train another seed (make train SEED=N), or run the recipe on several "
@@ -76,11 +76,8 @@ def kept_check(run_dir: str | Path) -> dict[str, Any] | None:
     ``evaluations.jsonl``; None when the run has no check."""
     from hgg.common.atomic import read_jsonl
 
-    path = Path(run_dir) / "evaluations.jsonl"
-    if not path.is_file():
-        return None
     best = None
-    for entry in read_jsonl(path):
+    for entry in read_jsonl(Path(run_dir) / "evaluations.jsonl"):  # a missing log reads empty
         if entry.get("best"):
             best = entry
     return best
@@ -106,8 +103,7 @@ def verdict(check: Mapping[str, Any] | None) -> dict[str, Any]:
         if f.key not in check:
             continue
         value = float(check[f.key])
-        ok = value >= f.limit if f.at_least else value <= f.limit
-        if not ok:
+        if not within_bar(f.key, value, f.limit):
             misses.append(Shortfall(f.label, value * f.scale, f.limit * f.scale, f.unit))
     where = (f"the kept check ({int(check.get('episodes', 0))} Optim episodes on check seeds, "
              f"step {int(check.get('timesteps', 0)):,})")
