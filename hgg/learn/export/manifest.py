@@ -6,12 +6,12 @@ as :func:`hgg.model.kernel` computes it; the action is Eq. 3's rate command.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from pathlib import Path
 from typing import Any
 
+from hgg.common.provenance import file_digest
 from hgg.model.params import Scenario
 
 __all__ = ["FORMAT", "MANIFEST", "ManifestError", "action_fields", "check_file",
@@ -27,12 +27,15 @@ class ManifestError(ValueError):
 
 
 def sha256(path: str | Path) -> str:
-    """SHA-256 (hex) of a file's bytes."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+    """SHA-256 (hex) of a file's bytes (:func:`hgg.common.provenance.file_digest`).
+
+    Raises:
+        FileNotFoundError: no such file.
+    """
+    digest = file_digest(path)
+    if digest is None:
+        raise FileNotFoundError(f"{path}: no such file")
+    return digest
 
 
 def observation_fields(s: Scenario) -> list[dict[str, Any]]:

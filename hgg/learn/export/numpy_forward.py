@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["NumpyController", "NumpyPolicy", "RESET_RULE", "dense", "load_npz", "lstm_cell",
+__all__ = ["NumpyController", "NumpyPolicy", "RESET_RULE", "RecurrentFlight", "dense", "load_npz", "lstm_cell",
            "normalise", "step"]
 
 RESET_RULE = ("h and c are zero at the first guidance step of every episode (before the first "
@@ -139,31 +139,26 @@ def load_npz(path: str | Path) -> NumpyPolicy:
     return p
 
 
-class NumpyController:
-    """``policy.npz`` flying a batch of envs (a :class:`hgg.envs.controller.Controller`).
+class RecurrentFlight:
+    """The recurrent-state bookkeeping of an exported policy flying a batch of envs.
 
-    Args:
-        policy: the loaded arrays.
-        name: label used in reports.
-        observation: the observation settings the policy was trained with (from the manifest).
-        path: the file flown (provenance).
+    Both export controllers (NumPy here, ONNX Runtime in
+    :mod:`hgg.learn.export.onnx_controller`) keep (h, c) between guidance steps, zero it for
+    rows whose episode starts, and refit it when the batch size changes; they differ only in
+    :meth:`_forward`. Subclasses set ``obs_dim`` and ``state_shape`` (layers, hidden).
     """
 
     act_dim = 2
+    obs_dim: int
+    state_shape: tuple[int, int]
 
-    def __init__(self, policy: NumpyPolicy, name: str = "meta-RL (numpy)",
-                 observation: dict[str, Any] | None = None, path: Path | None = None) -> None:
-        self.policy = policy
-        self.obs_dim = policy.obs_dim
-        self.name = name
-        self.observation = dict(observation or {})
-        self.path = path
+    def __init__(self) -> None:
         self._h: np.ndarray = np.zeros((0, 0, 0), F32)
         self._c: np.ndarray = self._h
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""
-        layers, hidden = self.policy.state_shape
+        layers, hidden = self.state_shape
         self._h = np.zeros((layers, num_envs, hidden), F32)
         self._c = np.zeros_like(self._h)
 
@@ -175,5 +170,36 @@ class NumpyController:
         if self._h.ndim != 3 or self._h.shape[1] != obs.shape[0]:
             self.reset(obs.shape[0])
         keep = (1.0 - np.asarray(episode_start, F32).reshape(1, -1, 1)).astype(F32)
-        action, _, self._h, self._c = step(self.policy, obs, keep * self._h, keep * self._c)
+        action, self._h, self._c = self._forward(obs, keep * self._h, keep * self._c)
         return action
+
+    def _forward(self, obs: np.ndarray, h: np.ndarray,
+                 c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(action, h, c) of one guidance step from the masked state."""
+        raise NotImplementedError
+
+
+class NumpyController(RecurrentFlight):
+    """``policy.npz`` flying a batch of envs (a :class:`hgg.envs.controller.Controller`).
+
+    Args:
+        policy: the loaded arrays.
+        name: label used in reports.
+        observation: the observation settings the policy was trained with (from the manifest).
+        path: the file flown (provenance).
+    """
+
+    def __init__(self, policy: NumpyPolicy, name: str = "meta-RL (numpy)",
+                 observation: dict[str, Any] | None = None, path: Path | None = None) -> None:
+        super().__init__()
+        self.policy = policy
+        self.obs_dim = policy.obs_dim
+        self.state_shape = policy.state_shape
+        self.name = name
+        self.observation = dict(observation or {})
+        self.path = path
+
+    def _forward(self, obs: np.ndarray, h: np.ndarray,
+                 c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        action, _, h, c = step(self.policy, obs, h, c)
+        return action, h, c

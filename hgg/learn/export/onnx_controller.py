@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from hgg.learn.export.manifest import ManifestError, check_file
-from hgg.learn.export.numpy_forward import NumpyController, load_npz
+from hgg.learn.export.numpy_forward import NumpyController, RecurrentFlight, load_npz
 
 __all__ = ["ExportLoadError", "OnnxController", "load_export", "ort_session"]
 
@@ -35,7 +35,7 @@ def ort_session(path: str | Path) -> Any:
     return ort.InferenceSession(str(path), sess_options=opts, providers=["CPUExecutionProvider"])
 
 
-class OnnxController:
+class OnnxController(RecurrentFlight):
     """``policy.onnx`` flying a batch of envs (a :class:`hgg.envs.controller.Controller`).
 
     Args:
@@ -48,10 +48,9 @@ class OnnxController:
             with an observation input that is not (N, obs_dim).
     """
 
-    act_dim = 2
-
     def __init__(self, path: Path, name: str = "meta-RL (onnx)",
                  observation: dict[str, Any] | None = None) -> None:
+        super().__init__()
         try:
             self.session = ort_session(path)
         except Exception as exc:  # onnxruntime raises its own exception kinds
@@ -72,27 +71,12 @@ class OnnxController:
         self.state_shape = (int(hshape[0]), int(hshape[2]))
         self.name, self.path = name, path
         self.observation = dict(observation or {})
-        self._h: np.ndarray = np.zeros((0, 0, 0), np.float32)
-        self._c: np.ndarray = self._h
 
-    def reset(self, num_envs: int) -> None:
-        """Zero the recurrent state of ``num_envs`` new episodes."""
-        layers, hidden = self.state_shape
-        self._h = np.zeros((layers, num_envs, hidden), np.float32)
-        self._c = np.zeros_like(self._h)
-
-    def act(self, obs: np.ndarray, env: Any, episode_start: np.ndarray) -> np.ndarray:
-        """Actions (N, 2) in [-1, 1]; rows with ``episode_start`` set begin from a zero state."""
-        obs = np.asarray(obs, np.float64)
-        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
-            raise ValueError(f"expected observations of shape (N, {self.obs_dim}), got {obs.shape}")
-        if self._h.ndim != 3 or self._h.shape[1] != obs.shape[0]:
-            self.reset(obs.shape[0])
-        keep = (1.0 - np.asarray(episode_start, np.float32).reshape(1, -1, 1)).astype(np.float32)
-        action, self._h, self._c = self.session.run(
-            ["action", "h_out", "c_out"],
-            {"obs": obs, "h_in": keep * self._h, "c_in": keep * self._c})
-        return np.asarray(action)
+    def _forward(self, obs: np.ndarray, h: np.ndarray,
+                 c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        action, h_out, c_out = self.session.run(
+            ["action", "h_out", "c_out"], {"obs": np.asarray(obs, np.float64), "h_in": h, "c_in": c})
+        return np.asarray(action), h_out, c_out
 
 
 EXPORT_SUFFIX: dict[str, str] = {"onnx": ".onnx", "numpy": ".npz"}
