@@ -32,6 +32,7 @@ from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.controller import NPCController
 from hgg.evaluation.engine import evaluate
+from hgg.model.episode_summary import summarise_columns
 from hgg.model.params import Scenario, apply_overrides
 from hgg.model.scenarios import get_scenario
 
@@ -170,9 +171,11 @@ def run_budget(episodes: int, dispersed: str = "ICV", seed: int = 0,
 
 
 def _summary(df: pd.DataFrame) -> dict[str, float]:
-    return {"miss": df["miss_m"].mean(), "closest": df["miss_closest_m"].mean(),
-            "closest_max": df["miss_closest_m"].max(), "alt": df["alt_err_m"].abs().mean(),
-            "speed": df["speed_err_mps"].abs().mean(), "succ": 100.0 * df["success"].mean(),
+    # the measures every summary counts (hgg.model.episode_summary), plus the NPC's cost
+    s = summarise_columns({c: df[c].to_numpy() for c in df.columns})
+    return {"miss": s["miss_mean_m"], "closest": s["miss_closest_mean_m"],
+            "closest_max": s["miss_closest_max_m"], "alt": s["alt_err_mean_m"],
+            "speed": s["speed_err_mean_mps"], "succ": 100.0 * s["success_rate"],
             "ms": df["ms_per_episode"].iloc[0], "npred": df["predictions_per_episode"].iloc[0],
             "xr": df["pred_xr_last_m"].iloc[0]}
 
