@@ -18,9 +18,8 @@ from hgg.common.atomic import atomic_write_json
 from hgg.common.errors import UsageError
 from hgg.common.provenance import provenance
 from hgg.evaluation.benchmark import benchmark
-from hgg.evaluation.factory import BENCH_KIND, check_controller_choice
+from hgg.evaluation.factory import BENCH_KIND, build_checked, check_controller_choice
 from hgg.evaluation.writers import evaluate_to_dir
-from hgg.experiments.controllers import build_checked
 from hgg.model.scenarios import TEST_SCENARIOS
 
 __all__ = ["add_common_arguments", "add_arguments", "check_common", "build_checked",

@@ -20,8 +20,7 @@ from pathlib import Path
 from hgg.cli import args as checks
 from hgg.cli.options import add_common_arguments, check_common, eval_kwargs
 from hgg.common.errors import UsageError
-from hgg.evaluation.factory import check_controller_choice
-from hgg.experiments.controllers import build_checked
+from hgg.evaluation.factory import build_checked, check_controller_choice
 from hgg.experiments.eval_all import Flown, evaluate_all
 
 __all__ = ["add_arguments", "run"]

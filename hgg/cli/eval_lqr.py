@@ -14,9 +14,8 @@ import sys
 from hgg.cli import args as checks
 from hgg.cli.options import add_common_arguments, check_common, eval_kwargs
 from hgg.common.errors import UsageError
-from hgg.evaluation.factory import check_controller_choice
+from hgg.evaluation.factory import build_checked, check_controller_choice
 from hgg.evaluation.writers import evaluate_to_dir
-from hgg.experiments.controllers import build_checked
 from hgg.experiments.eval_lqr import lqr_available, policy_has_easy_cases
 from hgg.model.scenarios import LQR_SCENARIOS
 

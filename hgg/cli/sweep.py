@@ -14,8 +14,8 @@ import time
 from hgg.cli import args as checks
 from hgg.cli.options import add_common_arguments, check_common, eval_kwargs
 from hgg.common.errors import UsageError
+from hgg.evaluation.factory import build_checked
 from hgg.experiments import sweep as sw
-from hgg.experiments.controllers import build_checked
 from hgg.model.params import ParameterError, parameter_names
 from hgg.model.scenarios import get_scenario
 

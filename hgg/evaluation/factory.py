@@ -12,7 +12,7 @@ from hgg.common.errors import ModelRefusedError, UsageError
 from hgg.common.provenance import file_digest
 from hgg.model.params import ParameterError, Scenario, observation_size, observation_size_of
 
-__all__ = ["OBS_DIM", "BENCH_KIND", "EXPORT_KINDS", "ControllerSpec", "ModelMismatchError", "build_controller",
+__all__ = ["OBS_DIM", "BENCH_KIND", "EXPORT_KINDS", "ControllerSpec", "ModelMismatchError", "build_checked", "build_controller",
            "check_controller", "check_controller_choice", "load_errors",
            "controller_provenance"]
 
@@ -156,6 +156,29 @@ def _check_export_file(kind: str, path: str | None) -> None:
     if p.suffix != suffix:
         raise ModelRefusedError(f"{p}: --controller {kind} flies a {suffix} file written by "
                                 "`hgg export`")
+
+
+def build_checked(spec: ControllerSpec) -> Any:
+    """Build a controller and check that it fits the env.
+
+    Args:
+        spec: what to build (kind and model path).
+
+    Returns:
+        The controller.
+
+    Raises:
+        ModelRefusedError: the model cannot be loaded, does not fit the env, or a file it
+            needs (e.g. the LQR's reference cache) is missing.
+    """
+    try:
+        ctrl = spec.build()
+        check_controller(ctrl)
+    except load_errors() as exc:
+        raise ModelRefusedError(str(exc)) from exc
+    except FileNotFoundError as exc:  # e.g. the LQR's reference cache
+        raise ModelRefusedError(str(exc)) from exc
+    return ctrl
 
 
 def check_controller(controller: Any) -> None:

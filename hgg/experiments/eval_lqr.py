@@ -17,9 +17,8 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.evaluation.factory import ControllerSpec
+from hgg.evaluation.factory import ControllerSpec, build_checked
 from hgg.evaluation.writers import evaluate_to_dir
-from hgg.experiments.controllers import build_checked
 from hgg.model.scenarios import LQR_SCENARIOS
 
 __all__ = ["lqr_available", "run_lqr", "policy_has_easy_cases", "run_policy_on_easy"]
