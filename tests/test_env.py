@@ -190,7 +190,7 @@ def test_end_info(scenario, action, gc_distance):
     assert info["alt_err_m"] == pytest.approx(st["R"] - RE - 25e3, abs=1e-6)
     assert info["speed_err_mps"] == pytest.approx(st["V"] - 1500.0, abs=1e-9)
     assert info["success"] == (info["miss_m"] < 1000 and abs(info["alt_err_m"]) < 1000)
-    assert set(info["violations"]) == {"heating", "dyn_pressure", "load"}
+    assert set(info["violations"]) == {"heating", "dyn_pressure", "load", "zone"}
     assert info["violation"] == any(info["violations"].values())
     # peaks are over integration steps, so at least the value at any guidance step
     for key, pk in [("heating_w_m2", "peak_heating_w_m2"), ("dyn_pressure_pa",

@@ -529,15 +529,24 @@ def test_kernel_layout_columns_are_distinct_and_dense():
         return sorted(getattr(lay, n) for n in lay.__all__
                       if n.startswith(prefix) and n not in skip)
 
+    def spans(start: int, width: int) -> list[int]:
+        return list(range(start, start + width))
+
     assert cols("S_") == list(range(lay.NX))
-    assert cols("P_") == list(range(lay.NP))
+    # per-episode parameters: scalars, then the waypoint and zone blocks, back to back
+    assert cols("P_", skip=("P_WP0", "P_ZONE0")) == list(range(lay.P_WP0))
+    assert lay.P_ZONE0 == lay.P_WP0 + lay.WP_COLS * lay.MAX_WP
+    assert lay.NP == lay.P_ZONE0 + lay.ZONE_COLS * lay.MAX_ZONES
     assert cols("C_") == list(range(lay.NC))
-    assert cols("A_") == list(range(lay.NA))
+    assert cols("A_", skip=("A_XT0",)) == list(range(lay.A_XT0))
+    assert lay.NA == lay.A_XT0 + lay.MAX_WP
     assert cols("M_") == list(range(lay.NM))
-    # workspace rows: state blocks of NX rows, then the five lane parameters, then scalars
-    scalars = cols("F_", skip=("F_X", "F_XPREV", "F_K", "F_PM"))
+    # workspace rows: state blocks of NX rows, then the five lane parameters, then scalars,
+    # then the zone rows
+    scalars = cols("F_", skip=("F_X", "F_XPREV", "F_K", "F_PM", "F_ZONE0"))
     assert len(set(scalars)) == len(scalars) and scalars[0] == lay.F_PM + 5
-    assert scalars[-1] == lay.NF - 1
+    assert scalars == spans(lay.F_PM + 5, len(scalars)) and scalars[-1] == lay.F_ZONE0 - 1
+    assert lay.NF == lay.F_ZONE0 + lay.ZONE_COLS * lay.MAX_ZONES
     assert (lay.F_X, lay.F_XPREV, lay.F_K, lay.F_PM) == (0, lay.NX, 2 * lay.NX, 7 * lay.NX)
     # violation bits are distinct powers of two
     bits = (lay.VIOL_HEATING, lay.VIOL_DYN_PRESSURE, lay.VIOL_LOAD)

@@ -136,6 +136,18 @@ def guidance(R, lon, lat, V, gamma, psi, tlon, tlat, radius, h_targ, v_init, v_t
     """
     d = haversine(lon, lat, tlon, tlat, radius)
     psi_ref = reference_heading(lon, lat, tlon, tlat)
+    return guidance_along(R, V, gamma, psi, d, psi_ref, radius, h_targ, v_init, v_targ, tau)
+
+
+@jit
+def guidance_along(R, V, gamma, psi, d, psi_ref, radius, h_targ, v_init, v_targ, tau):  # type: ignore[no-untyped-def]
+    """The errors of Eqs. 16-18 given the range to go ``d`` [m] and reference heading
+    ``psi_ref`` [rad] of a track: the great circle (:func:`guidance`) or a route spline
+    (:func:`hgg.core.routes.route_guidance`, where ``d`` is the length along the curve).
+
+    Returns:
+        The same tuple as :func:`guidance`.
+    """
     h_err = R - radius - h_targ
     gamma_ref = reference_flight_path(h_err, d)
     v_ref = reference_speed(d, v_init, v_targ, tau)

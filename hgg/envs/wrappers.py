@@ -99,6 +99,13 @@ class SensorBias(EpisodeRandomiser):
     sample = staticmethod(rnd.sample_sensor_bias)
 
 
+class RouteDraw(EpisodeRandomiser):
+    """The episode's route for its start and target: waypoints, zones, the planner's detours
+    (Sec. IV.A; :func:`hgg.model.randomisation.sample_route`)."""
+
+    sample = staticmethod(rnd.sample_route)
+
+
 WRAPPER_FOR: dict[Any, type[EpisodeRandomiser]] = {
     rnd.sample_initial_conditions: InitialConditionVariation,
     rnd.sample_aero_density: AeroDensityVariation,
@@ -108,5 +115,6 @@ WRAPPER_FOR: dict[Any, type[EpisodeRandomiser]] = {
     rnd.sample_sensor_noise: SensorNoise,
     rnd.sample_divert: Divert,
     rnd.sample_sensor_bias: SensorBias,
+    rnd.sample_route: RouteDraw,
 }
 """The wrapper class of each sampling function."""

@@ -48,6 +48,13 @@ from hgg.core.integrator import make_rk4_lanes
 # callers use them as kernel.S_R and so on.
 from hgg.model.kernel_layout import *  # noqa: F403
 from hgg.model.kernel_pack import max_guidance_steps, scenario_constants  # noqa: F401
+from hgg.model.kernel_route import (
+    advance_waypoints,
+    count_effort,
+    load_zones,
+    route_errors,
+    zones_after_step,
+)
 
 
 @jit
@@ -172,18 +179,28 @@ def _to_track(ve, vn, psi_ref):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _observe_one(x, p, c, t_s, onoise, out):  # type: ignore[no-untyped-def]
-    """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward."""
+def _observe_one(x, p, c, t_s, first_wp, onoise, out):  # type: ignore[no-untyped-def]
+    """Eq. 19 observation, times (1 + sensor noise); returns |v_err| for the reward.
+
+    ``first_wp`` is the first waypoint not yet passed: while any remain, the velocity field
+    follows the route spline (:func:`hgg.model.kernel_route.route_errors`), else the great
+    circle to the target (Eq. 15).
+    """
     tlon, tlat = _target(p, t_s)
     ph, ps, sg = x[S_PHI], x[S_PSI], x[S_SIGMA]
-    if p[P_MIRROR] > 0.5:
+    mirror = p[P_MIRROR] > 0.5
+    if mirror:
         # Mirror frame: observe the state's mirror image about the equatorial plane
         # (latitude, heading from east and bank change sign, target latitude too).
         ph, ps, sg, tlat = -ph, -ps, -sg, -tlat
-    d, psi_err, _gerr, h_err, ve, vn, vu = guidance(
-        x[S_R], x[S_THETA], ph, x[S_V], x[S_GAMMA], ps, tlon, tlat,
-        c[C_RE], c[C_HTARG], p[P_VINIT], c[C_VTARG], c[C_VTAU],
-    )
+    if p[P_NWP] > first_wp:
+        d, psi_err, _gerr, h_err, ve, vn, vu = route_errors(
+            x, ph, ps, p, c, first_wp, mirror, tlon, tlat)
+    else:
+        d, psi_err, _gerr, h_err, ve, vn, vu = guidance(
+            x[S_R], x[S_THETA], ph, x[S_V], x[S_GAMMA], ps, tlon, tlat,
+            c[C_RE], c[C_HTARG], p[P_VINIT], c[C_VTARG], c[C_VTAU],
+        )
     if c[C_PROFILE_N] > 0:  # never with the mirror frame (hgg.model.params.Scenario refuses it)
         psi_err, ve, vn, vu = _tracking_error(x, c, d, psi_err)
     if c[C_VFRAME] > 0.5:
@@ -291,6 +308,10 @@ def _load_block(i0, m, X, T, P, C, actions, ANOISE, K, ACC, F):  # type: ignore[
         F[F_REASON * W + lane] = REASON_NONE
         F[F_VIOL * W + lane] = ACC[i, A_VIOL]
         F[F_VALID * W + lane] = 1.0 if lane < m else 0.0
+        # The pass-the-target end test is armed once every waypoint is passed: on a route,
+        # the heading error to the target is large by design until then.
+        F[F_ENDTEST * W + lane] = 1.0 if ACC[i, A_NEXT_WP] >= p[P_NWP] else 0.0
+        load_zones(p, ACC[i], F, lane)
 
 
 @jit
@@ -309,6 +330,9 @@ def _integrate_block(C, F):  # type: ignore[no-untyped-def]
     chord2_fine = 4.0 * math.sin(half) * math.sin(half)
     cos_psi_max = math.cos(c[C_PSI_MAX])
     k = _rate_constants(c)
+    zones = False
+    for lane in range(W):
+        zones = zones or F[F_NZONE * W + lane] > 0.0
     while True:
         running = 0.0
         for lane in range(W):
@@ -328,6 +352,8 @@ def _integrate_block(C, F):  # type: ignore[no-untyped-def]
                 F[(F_XPREV + j) * W + lane] = x if F[F_ACTIVE * W + lane] > 0.0 else xp
         _rk4_lanes(F, k)
         _after_step(c, F, k, cos_psi_max)
+        if zones:
+            zones_after_step(c, F)
 
 
 @jit
@@ -381,7 +407,8 @@ def _after_step(c, F, k, cos_psi_max):  # type: ignore[no-untyped-def]
         chord2 = dx * dx + dy * dy + dz * dz
         a = -st * tx + ct * ty
         b = -sf * ct * tx - sf * st * ty + cf * tz
-        passed = a * cp + b * sp < cos_psi_max * math.sqrt(a * a + b * b)
+        passed = (a * cp + b * sp < cos_psi_max * math.sqrt(a * a + b * b)) & (
+            F[F_ENDTEST * W + lane] > 0.0)
         reason = (
             REASON_FLOOR if R - re < hfloor
             else (REASON_HEADING if passed
@@ -397,6 +424,7 @@ def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TR
     if the episode has ended, its terminal metrics."""
     c = C
     x, p = X[i], P[i]
+    lon0, lat0 = x[S_THETA], x[S_PHI]  # where this guidance step began
     for j in range(NX):
         x[j] = F[(F_X + j) * W + lane]
     T[i] = int(F[F_T * W + lane])
@@ -404,6 +432,9 @@ def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TR
     ACC[i, A_PEAK_Q] = F[F_PK_Q * W + lane]
     ACC[i, A_PEAK_N] = F[F_PK_N * W + lane]
     ACC[i, A_VIOL] = F[F_VIOL * W + lane]
+    ACC[i, A_ZCLEAR] = F[F_ZCLEAR * W + lane]
+    advance_waypoints(lon0, lat0, x[S_THETA], x[S_PHI], p, ACC[i], c[C_RE])
+    count_effort(x[S_SIGMA], x[S_DSIGMA], ACC[i])
     reason = int(F[F_REASON * W + lane])
     k = K[i]
     K[i] = k + 1
@@ -413,7 +444,7 @@ def _finish_one(i, lane, X, T, K, P, C, actions, ONOISE, ACC, OBS, REW, TERM, TR
     if reason == REASON_NONE and t_s >= c[C_TMAX] - 1e-9:
         reason = REASON_TIMEOUT
     kn = min(k + 1, ONOISE.shape[1] - 1)
-    verr = _observe_one(x, p, c, t_s, ONOISE[i, kn], OBS[i])
+    verr = _observe_one(x, p, c, t_s, ACC[i, A_NEXT_WP], ONOISE[i, kn], OBS[i])
     # Eq. 20: shaping, control penalty, terminal bonus.
     u0 = min(1.0, max(-1.0, actions[i, 0]))
     u1 = min(1.0, max(-1.0, actions[i, 1]))
@@ -503,13 +534,13 @@ def step_batch_parallel(X, T, K, P, C, actions, ANOISE, ONOISE, ACC, OBS, REW, T
 
 
 @jit
-def observe_batch(idx, X, T, K, P, C, ONOISE, OBS):  # type: ignore[no-untyped-def]
+def observe_batch(idx, X, T, K, P, C, ACC, ONOISE, OBS):  # type: ignore[no-untyped-def]
     """Write the observation of the episodes ``idx`` into ``OBS`` (used after a reset)."""
     for m in range(idx.shape[0]):
         i = idx[m]
         kn = min(K[i], ONOISE.shape[1] - 1)
         t_s = T[i] * C[C_DT] / C[C_NFINE]
-        _observe_one(X[i], P[i], C, t_s, ONOISE[i, kn], OBS[i])
+        _observe_one(X[i], P[i], C, t_s, ACC[i, A_NEXT_WP], ONOISE[i, kn], OBS[i])
 
 
 @jit

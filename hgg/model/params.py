@@ -33,6 +33,7 @@ from hgg.model.params_episode import (
     Simulation,
 )
 from hgg.model.params_flight import Actuator, Earth, Mission, Vehicle
+from hgg.model.params_route import VARIABLE_LENGTH_FIELDS, Route
 
 __all__ = [
     "Earth",
@@ -42,6 +43,7 @@ __all__ = [
     "Randomisation",
     "Simulation",
     "Reward",
+    "Route",
     "Scenario",
     "ParameterError",
     "apply_overrides",
@@ -62,7 +64,8 @@ command) means rather than the flight: a policy must fly every scenario with the
 trained with."""
 
 
-_SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation", "reward")
+_SECTIONS = ("earth", "vehicle", "actuator", "mission", "randomisation", "simulation", "reward",
+             "route")
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,7 @@ class Scenario:
         randomisation: per-episode model variation, sensor noise, divert.
         simulation: integrator, termination and constraint settings.
         reward: the training reward (Eq. 20).
+        route: waypoints and no-fly zones (default: none, the great circle of Eq. 15).
     """
 
     name: str = "custom"
@@ -88,9 +92,10 @@ class Scenario:
     randomisation: Randomisation = field(default_factory=Randomisation)
     simulation: Simulation = field(default_factory=Simulation)
     reward: Reward = field(default_factory=Reward)
+    route: Route = field(default_factory=Route)
 
     def __post_init__(self) -> None:
-        kinds = (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation, Reward)
+        kinds = (Earth, Vehicle, Actuator, Mission, Randomisation, Simulation, Reward, Route)
         for section, kind in zip(_SECTIONS, kinds, strict=True):
             value = getattr(self, section)
             check(
@@ -109,6 +114,11 @@ class Scenario:
             not (self.simulation.mirror_frame and self.mission.vref_profile),
             "Simulation.mirror_frame cannot be combined with Mission.vref_profile: the tabulated "
             "reference is one trajectory, which has no mirror image in the table",
+        )
+        check(
+            not (self.route.active and self.mission.vref_profile),
+            "Mission.vref_profile cannot be combined with a route (Scenario.route): the "
+            "tabulated reference follows the great circle",
         )
 
     def replace(self, **overrides: Any) -> Scenario:
@@ -145,6 +155,11 @@ def _coerce(section: str, name: str, old: Any, new: Any) -> Any:
         if not isinstance(new, str):
             raise ParameterError(f"override {where}: expected a string, got {new!r}")
         return new
+    if isinstance(old, tuple) and name in VARIABLE_LENGTH_FIELDS:
+        if not isinstance(new, (list, tuple)) or any(
+                isinstance(x, bool) or not isinstance(x, (int, float)) for x in new):
+            raise ParameterError(f"override {where}: expected a list of numbers, got {new!r}")
+        return tuple(float(x) for x in new)
     if isinstance(old, tuple):
         if isinstance(new, (int, float)) and not isinstance(new, bool):
             new = (new, new)[: len(old)] if len(old) == 2 else new

@@ -129,6 +129,12 @@ class Mission:
             heading [deg].
         target_lat_deg: target latitude range [deg]; the target longitude is solved so that
             the initial range equals ``range_m``, target east of the start.
+        target_by_bearing: place the target by its initial bearing from the start instead
+            (``target_lat_deg`` is then unused): the point at the range along the great
+            circle leaving the start at that bearing.
+        target_bearing_deg: range of that bearing, clockwise from north [deg]. Great circles
+            that would pass within 10 deg of a pole before the target are redrawn: Eq. 1's
+            longitude and latitude are singular there.
         target_alt_m: target altitude h_targ [m].
         target_speed_mps: target speed V_targ [m/s].
         vref_tau_m: distance scale tau of the reference speed profile, Eq. 18a [m].
@@ -150,6 +156,8 @@ class Mission:
     fpa_init_deg: tuple[float, float] = (-0.55, -0.45)
     heading_err_init_deg: tuple[float, float] = (-0.1, 0.1)
     target_lat_deg: tuple[float, float] = (-30.0, 30.0)
+    target_by_bearing: bool = False
+    target_bearing_deg: tuple[float, float] = (0.0, 360.0)
     target_alt_m: float = 25.0e3
     target_speed_mps: float = 1500.0
     vref_tau_m: float = 2000.0e3
@@ -170,6 +178,7 @@ class Mission:
         check_range(self, "fpa_init_deg")
         check_range(self, "heading_err_init_deg")
         check_range(self, "target_lat_deg")
+        check_range(self, "target_bearing_deg")
         for name in ("lat_init_deg", "target_lat_deg"):
             lo, hi = getattr(self, name)
             check(-89.0 <= lo and hi <= 89.0, f"Mission.{name} must lie within +-89 deg")

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgg.core.geometry import reference_heading, target_longitude
+from hgg.core.routes import route_heading
+from hgg.core.zones import NoFlyZone
 from hgg.model.kernel import max_guidance_steps
 from hgg.model.params import ParameterError, Scenario, observation_size
 
@@ -29,6 +31,7 @@ __all__ = [
     "sample_actuator_noise",
     "sample_sensor_noise",
     "sample_divert",
+    "sample_route",
     "sample_sensor_bias",
     "randomisers",
     "Randomiser",
@@ -54,6 +57,9 @@ class Episode:
         obs_noise: (steps, n_obs) sensor scale-factor error per guidance step [-], or None; each
             observation element is multiplied by (1 + obs_noise[k]) at guidance step k. A
             per-episode bias (:func:`sample_sensor_bias`) is folded in here too.
+        waypoints: ((lon, lat), ...) [rad] of the route's waypoints in order; empty for the
+            great circle of Eq. 15.
+        zones: the no-fly zones of this flight.
     """
 
     state0: tuple[float, ...]
@@ -72,6 +78,8 @@ class Episode:
     gain_aoa: float = 1.0
     act_noise: np.ndarray | None = None
     obs_noise: np.ndarray | None = None
+    waypoints: tuple[tuple[float, float], ...] = ()
+    zones: tuple[NoFlyZone, ...] = ()
 
     def replace(self, **kw: object) -> Episode:
         """A copy with fields replaced (names checked; no other validation).
@@ -94,12 +102,14 @@ def _mid(r: tuple[float, float]) -> float:
 
 def _place(
     s: Scenario, alt: float, speed: float, lon_deg: float, lat_deg: float, fpa_deg: float,
-    herr_deg: float, tlat_deg: float, range_m: float,
+    herr_deg: float, tlat_deg: float, range_m: float, tlon: float | None = None,
 ) -> dict[str, object]:
-    """Initial state and target for given initial conditions (Tables 1 and 2)."""
+    """Initial state and target for given initial conditions (Tables 1 and 2); ``tlon``
+    [rad], if given, places the target there instead of solving for the range."""
     re = s.earth.radius_m
     lon, lat, tlat = lon_deg * D2R, lat_deg * D2R, tlat_deg * D2R
-    tlon = float(target_longitude(lon, lat, tlat, range_m, re))
+    if tlon is None:
+        tlon = float(target_longitude(lon, lat, tlat, range_m, re))
     if not math.isfinite(tlon):
         raise ParameterError(
             f"no target at range {range_m:.0f} m from latitude {lat_deg:.3f} deg "
@@ -115,22 +125,67 @@ def _place(
     )
 
 
+def _by_bearing(s: Scenario, lon_deg: float, lat_deg: float, bearing_deg: float,
+                range_m: float) -> tuple[float, float, float]:
+    """Target (lat [deg], lon [rad]) at ``range_m`` along the great circle leaving the start at
+    ``bearing_deg`` (clockwise from north), and the highest |latitude| on the way [deg]."""
+    lat0, b = lat_deg * D2R, bearing_deg * D2R
+    c = range_m / s.earth.radius_m
+    arcs = np.linspace(0.0, c, 65)
+    lats = np.arcsin(np.clip(np.sin(lat0) * np.cos(arcs) + np.cos(lat0) * np.sin(arcs) * math.cos(b),
+                             -1.0, 1.0))
+    tlat = float(lats[-1])
+    tlon = lon_deg * D2R + math.atan2(math.sin(b) * math.sin(c) * math.cos(lat0),
+                                      math.cos(c) - math.sin(lat0) * math.sin(tlat))
+    return math.degrees(tlat), tlon, math.degrees(float(np.max(np.abs(lats))))
+
+
+POLE_LAT_MAX_DEG = 80.0
+"""Highest latitude a great circle placed by bearing may reach before the target [deg]."""
+
+
+def _with_route(rng: np.random.Generator | None, s: Scenario, ep: Episode) -> Episode:
+    if not s.route.active:
+        return ep
+    from hgg.model.route_draw import episode_route  # it reaches nominal_episode for its bound
+
+    lon, lat = ep.state0[1], ep.state0[2]
+    wps, zones = episode_route(s, (lon, lat), (ep.target_lon, ep.target_lat), rng)
+    if not wps:
+        return ep.replace(waypoints=wps, zones=zones)
+    # The flight starts along its route: the initial heading error of Table 1 is taken about
+    # the route's reference heading instead of the great circle's.
+    herr = ep.state0[5] - float(reference_heading(lon, lat, ep.target_lon, ep.target_lat))
+    wlon = np.array([w[0] for w in wps])
+    wlat = np.array([w[1] for w in wps])
+    psi = float(route_heading(lon, lat, wlon, wlat, ep.target_lon, ep.target_lat)) + herr
+    state0 = ep.state0[:5] + (psi,) + ep.state0[6:]
+    return ep.replace(waypoints=wps, zones=zones, state0=state0)
+
+
 def nominal_episode(s: Scenario) -> Episode:
     """The episode at the centre of every mission range, nominal model, no noise.
 
     No random draw: the base env starts here and each randomiser then changes one aspect.
-    Initial bank angle is 0 and the initial angle of attack is the hold value (40 deg).
+    Initial bank angle is 0 and the initial angle of attack is the hold value (40 deg). A
+    route's fixed parts (waypoints, zones) are included; its drawn parts are not.
     """
     m = s.mission
+    range_m = m.range_m + _mid(m.range_spread_m)
+    tlat, tlon = _mid(m.target_lat_deg), None
+    if m.target_by_bearing:
+        tlat, tlon, _ = _by_bearing(s, _mid(m.lon_init_deg), _mid(m.lat_init_deg),
+                                    _mid(m.target_bearing_deg), range_m)
     placed = _place(
         s, _mid(m.alt_init_m), _mid(m.speed_init_mps), _mid(m.lon_init_deg),
         _mid(m.lat_init_deg), _mid(m.fpa_init_deg), _mid(m.heading_err_init_deg),
-        _mid(m.target_lat_deg), m.range_m + _mid(m.range_spread_m),
+        tlat, range_m, tlon,
     )
-    return Episode(
+    ep = Episode(
         divert_time_s=math.inf, mass_kg=s.vehicle.mass_kg, area_m2=s.vehicle.area_m2,
         **placed,  # type: ignore[arg-type]
     )
+    return _with_route(None, s, ep)
 
 
 def _u(rng: np.random.Generator, r: tuple[float, float]) -> float:
@@ -168,6 +223,15 @@ def sample_initial_conditions(rng: np.random.Generator, s: Scenario, ep: Episode
     alt, speed = _u(rng, m.alt_init_m), _u(rng, m.speed_init_mps)
     lon, lat = _u(rng, m.lon_init_deg), _u(rng, m.lat_init_deg)
     fpa, herr = _u(rng, m.fpa_init_deg), _u(rng, m.heading_err_init_deg)
+    if m.target_by_bearing:
+        for _ in range(1000):
+            tlat, tlon, top = _by_bearing(s, lon, lat, _u(rng, m.target_bearing_deg), rng_m)
+            if top <= POLE_LAT_MAX_DEG:
+                return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat, rng_m, tlon))
+        raise ParameterError(
+            f"no bearing in Mission.target_bearing_deg = {m.target_bearing_deg} keeps the great "
+            f"circle from latitude {lat:.3f} deg within {POLE_LAT_MAX_DEG} deg of latitude"
+        )
     reach = math.degrees(rng_m / s.earth.radius_m) - 1e-6
     lo = max(m.target_lat_deg[0], lat - reach)
     hi = min(m.target_lat_deg[1], lat + reach)
@@ -231,6 +295,13 @@ def sample_sensor_noise(rng: np.random.Generator, s: Scenario, ep: Episode) -> E
                                                          observation_size(s))))
 
 
+def sample_route(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
+    """The route for this episode's start and target (:func:`hgg.model.route_draw.episode_route`):
+    fixed waypoints, or drawn lateral waypoints, or the planner's around fixed and drawn
+    zones. Applied after the initial conditions, whose start and target it routes."""
+    return _with_route(rng, s, ep)
+
+
 def sample_divert(rng: np.random.Generator, s: Scenario, ep: Episode) -> Episode:
     """Table 6 divert: at ``divert_time_s`` the target moves by U(-D, D) deg in lon, then lat."""
     r = s.randomisation
@@ -270,7 +341,7 @@ def randomisers(s: Scenario) -> list[Randomiser]:
     ranges = (
         m.alt_init_m, m.speed_init_mps, m.lon_init_deg, m.lat_init_deg, m.fpa_init_deg,
         m.heading_err_init_deg, m.target_lat_deg, m.range_spread_m,
-    )
+    ) + ((m.target_bearing_deg,) if m.target_by_bearing else ())
     if any(lo != hi for lo, hi in ranges):
         out.append(sample_initial_conditions)
     if r.lift_var > 0 or r.drag_var > 0 or r.density_var > 0:
@@ -287,6 +358,8 @@ def randomisers(s: Scenario) -> list[Randomiser]:
         out.append(sample_divert)
     if r.obs_bias > 0:  # last: a new randomiser must not move the draws of the others
         out.append(sample_sensor_bias)
+    if s.route.active and (out or s.route.lateral or s.route.zone_count):
+        out.append(sample_route)  # after the others, for the same reason
     return out
 
 

@@ -47,6 +47,27 @@ Beyond the paper's protocol, one training scenario (no test, no validation condi
 ==================== =====================================================================
 Train-Range6000-9500 Optim with the initial range drawn per episode from 6000-9500 km
 ==================== =====================================================================
+
+Beyond the paper: routes (:data:`ROUTE_SCENARIOS`, test rows; docs/routes.md), each on Optim's
+conditions. Offsets are fractions of the initial range, on a side drawn per episode.
+
+=================== ======================================================================
+Lateral-10%         one waypoint at mid-route, 10 % of the range off the great circle
+Lateral-25%         the same at 25 % (about 2000 km on 8000 km)
+Lateral-S           two waypoints, at 1/3 and 2/3 of the way, 15 % off on opposite sides
+NFZ-1               one no-fly zone of radius 200-400 km, centre within 150 km of the great
+                    circle, between 30 % and 70 % of the way; the planner routes around it
+NFZ-2               two such zones, one in each half of that window
+Global              start anywhere within +-70 deg latitude, target at a random bearing,
+                    range 6000-9500 km (great circles within 10 deg of a pole redrawn)
+Val-Lateral-18%     validation: one waypoint at 40 % of the way, 18 % off
+Val-Lateral-2same   validation: waypoints at 30 % and 70 %, 12 % off on the same side
+Val-NFZ             validation: two zones of 150-350 km, within 100 km, 35-65 % of the way
+Val-Global          validation: +-65 deg, 6200-9000 km
+Train-Routes        training: the Global envelope and, per episode, a great circle (1/5),
+                    0-3 lateral waypoints at 1/3, 1/2, 2/3 of up to 28 % each (2/5), or 0-2
+                    zones (2/5)
+=================== ======================================================================
 """
 
 from __future__ import annotations
@@ -66,6 +87,8 @@ from hgg.model.params import (
 
 __all__ = [
     "LQR_SCENARIOS",
+    "ROUTE_SCENARIOS",
+    "ROUTE_VALIDATION_SCENARIOS",
     "SCENARIOS",
     "TEST_SCENARIOS",
     "VALIDATION_SCENARIOS",
@@ -158,7 +181,44 @@ def _build() -> dict[str, Scenario]:
     # moved at once, the range to 6750 km and the lift/drag/density spread to 7 %.
     out["Val-Range6750-PV7"] = apply_overrides(
         out["Val-PV7"], {"name": "Val-Range6750-PV7", "range_m": 6750.0e3})
+    out.update(_routes(optim))
     return out
+
+
+def _routes(optim: Scenario) -> dict[str, Scenario]:
+    """Beyond the paper: the route scenarios (Sec. IV.A's waypoints, no-fly zones, the globe).
+
+    Appended after every earlier scenario so that no earlier seed block moves. Each test row
+    has a validation condition beside it that moves its route along another axis (offset,
+    waypoint place, zone sizes and window, latitude band and range), on its own seeds.
+    """
+    glob = {"lon_init_deg": (-180.0, 180.0), "lat_init_deg": (-70.0, 70.0),
+            "target_by_bearing": True, "target_bearing_deg": (0.0, 360.0),
+            "range_m": 7750.0e3, "range_spread_m": (-1750.0e3, 1750.0e3)}
+    specs: dict[str, dict[str, Any]] = {
+        # test rows
+        "Lateral-10%": {"lateral_at": (0.5,), "lateral_offset": (0.10, 0.10)},
+        "Lateral-25%": {"lateral_at": (0.5,), "lateral_offset": (0.25, 0.25)},
+        "Lateral-S": {"lateral_at": (1.0 / 3.0, 2.0 / 3.0), "lateral_offset": (0.15, 0.15),
+                      "lateral_sides": "alternate"},
+        "NFZ-1": {"zone_count": 1},
+        "NFZ-2": {"zone_count": 2},
+        "Global": glob,
+        # validation conditions
+        "Val-Lateral-18%": {"lateral_at": (0.4,), "lateral_offset": (0.18, 0.18)},
+        "Val-Lateral-2same": {"lateral_at": (0.3, 0.7), "lateral_offset": (0.12, 0.12)},
+        "Val-NFZ": {"zone_count": 2, "zone_radius_m": (150.0e3, 350.0e3),
+                    "zone_at": (0.35, 0.65), "zone_offset_m": (0.0, 100.0e3)},
+        "Val-Global": glob | {"lat_init_deg": (-65.0, 65.0), "range_m": 7600.0e3,
+                              "range_spread_m": (-1400.0e3, 1400.0e3)},
+        # the training distribution of the route policy: the globe, and per episode a great
+        # circle, up to three lateral waypoints or up to two zones
+        "Train-Routes": glob | {"lateral_at": (1.0 / 3.0, 0.5, 2.0 / 3.0),
+                                "lateral_offset": (0.0, 0.28), "lateral_sides": "independent",
+                                "drop_prob": 0.5, "zone_count": 2,
+                                "kind_weights": (1.0, 2.0, 2.0)},
+    }
+    return {name: apply_overrides(optim, {"name": name} | spec) for name, spec in specs.items()}
 
 
 SCENARIOS: dict[str, Scenario] = _build()
@@ -185,6 +245,16 @@ VALIDATION_SCENARIOS: tuple[str, ...] = (
     "Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750", "Val-Range6750-PV7",
 )
 """hgg's own validation conditions (none is a Table 6 row), for checkpoint and recipe choice."""
+
+ROUTE_SCENARIOS: tuple[str, ...] = (
+    "Lateral-10%", "Lateral-25%", "Lateral-S", "NFZ-1", "NFZ-2", "Global",
+)
+"""Beyond the paper: the test rows of routes, no-fly zones and the globe (:func:`_routes`)."""
+
+ROUTE_VALIDATION_SCENARIOS: tuple[str, ...] = (
+    "Val-Lateral-18%", "Val-Lateral-2same", "Val-NFZ", "Val-Global",
+)
+"""hgg's validation conditions for route policies (none is a route test row)."""
 
 VALIDATION_SEED: int = 5_000_000
 """First env seed of validation episodes during training: above the training seeds (below

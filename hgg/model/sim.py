@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from hgg.core.routes import waypoint_gates
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario, observation_size
 from hgg.model.randomisation import Episode
@@ -97,12 +98,38 @@ class BatchSim:
         self.ONOISE[i] = 0.0 if ep.obs_noise is None else ep.obs_noise
         self.ACC[i] = 0.0
         self.MET[i] = 0.0
+        self._load_route(i, ep)
+
+    def _load_route(self, i: int, ep: Episode) -> None:
+        """Waypoints (with their gates) and zones of ``ep`` into row ``i``; counters reset."""
+        p, acc = self.P[i], self.ACC[i]
+        nw, nz = len(ep.waypoints), len(ep.zones)
+        if nw > kn.MAX_WP or nz > kn.MAX_ZONES:
+            raise ValueError(f"episode has {nw} waypoints and {nz} no-fly zones; the kernel "
+                             f"carries at most {kn.MAX_WP} and {kn.MAX_ZONES}")
+        p[kn.P_NWP], p[kn.P_NZONE] = nw, nz
+        p[kn.P_WP0:] = 0.0
+        if nw:
+            wlon = np.array([w[0] for w in ep.waypoints])
+            wlat = np.array([w[1] for w in ep.waypoints])
+            x0 = ep.state0
+            gates = waypoint_gates(x0[kn.S_THETA], x0[kn.S_PHI], wlon, wlat, ep.target_lon,
+                                   ep.target_lat)
+            rows = np.column_stack([wlon, wlat, gates])
+            p[kn.P_WP0:kn.P_WP0 + kn.WP_COLS * nw] = rows.ravel()
+        re = self.scenario.earth.radius_m
+        for z, zone in enumerate(ep.zones):
+            o = kn.P_ZONE0 + kn.ZONE_COLS * z
+            p[o:o + 3] = kn.unit_vector(zone.lon, zone.lat)
+            p[o + 3] = zone.radius / re
+        acc[kn.A_ZCLEAR] = math.inf
+        acc[kn.A_XT0:kn.A_XT0 + kn.MAX_WP] = math.nan
 
     def observe(self, idx: np.ndarray) -> None:
         """Recompute the observations of rows ``idx`` into :attr:`OBS`."""
         kn.observe_batch(
             np.asarray(idx, dtype=np.int64), self.X, self.T, self.K, self.P, self.C,
-            self.ONOISE, self.OBS,
+            self.ACC, self.ONOISE, self.OBS,
         )
 
     def step(self, actions: np.ndarray) -> None:
@@ -161,6 +188,7 @@ class BatchSim:
                 "heating": bool(viol & kn.VIOL_HEATING),
                 "dyn_pressure": bool(viol & kn.VIOL_DYN_PRESSURE),
                 "load": bool(viol & kn.VIOL_LOAD),
+                "zone": bool(viol & kn.VIOL_ZONE),
             },
             "peak_heating_w_m2": float(a[kn.A_PEAK_QDOT]),
             "peak_dyn_pressure_pa": float(a[kn.A_PEAK_Q]),
@@ -173,4 +201,22 @@ class BatchSim:
             },
             "episode_return": float(a[kn.A_RETURN]),
             "episode_steps": int(self.K[i]),
+            "route": self.route_info(i),
+        }
+
+    def route_info(self, i: int) -> dict[str, Any]:
+        """Route and control-effort figures of row ``i``: waypoints passed, the cross-track
+        error at each waypoint [m], least zone clearance [m] (NaN without zones), bank
+        reversals and the bank-rate RMS over guidance steps [deg/s]."""
+        a, p = self.ACC[i], self.P[i]
+        nw = int(p[kn.P_NWP])
+        steps = max(int(self.K[i]), 1)
+        return {
+            "waypoints": nw,
+            "waypoints_passed": int(a[kn.A_NEXT_WP]),
+            "xtrack_m": [float(v) for v in a[kn.A_XT0:kn.A_XT0 + nw]],
+            "zones": int(p[kn.P_NZONE]),
+            "zone_clearance_m": float(a[kn.A_ZCLEAR]) if p[kn.P_NZONE] > 0 else math.nan,
+            "bank_reversals": int(a[kn.A_REVERSALS]),
+            "bank_rate_rms_deg_s": math.degrees(math.sqrt(a[kn.A_SUM2_BRATE] / steps)),
         }
