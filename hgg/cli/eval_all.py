@@ -35,6 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-lqr", action="store_true", help="skip the LQR benchmark")
     p.add_argument("--reference", default=None, help="LQR reference trajectory file")
     p.add_argument("--no-npc", action="store_true", help="skip the NPC baseline (hgg.baselines.npc)")
+    p.add_argument("--no-routes", action="store_true",
+                   help="skip the route rows beyond the paper (hgg.experiments.routes)")
     p.add_argument("--npc-episodes", type=int, default=1000,
                    help="episodes per scenario for the NPC (at most --episodes)")
     p.add_argument("--logdir", default=None,
@@ -88,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     got = evaluate_all(out, policy, lqr, npc, args.episodes,
                        min(args.npc_episodes, args.episodes), args.seed, logdir,
+                       routes=not args.no_routes,
                        **eval_kwargs(args))
     if args.page:
         page.render_page(out, args.page, got=got)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["PACKAGE_DATA", "SHIPPED", "shipped_path"]
+__all__ = ["PACKAGE_DATA", "ROUTE_POLICY", "SHIPPED", "route_policy", "shipped_path"]
 
 #: what the build copies from ``models/`` into the package: folder name -> file patterns
 SHIPPED: dict[str, tuple[str, ...]] = {
@@ -39,3 +39,13 @@ def shipped_path(name: str) -> Path:
     if isinstance(packaged, Path) and packaged.is_dir():
         return packaged
     return Path(__file__).resolve().parents[2] / "models" / name
+
+
+ROUTE_POLICY = "ppo_lstm_routes"
+"""The shipped folder of the route policy (docs/routes.md), once one is shipped."""
+
+
+def route_policy() -> Path | None:
+    """The route policy's ``policy.pt``, or None while no route policy is shipped."""
+    path = shipped_path(ROUTE_POLICY) / "policy.pt"
+    return path if path.is_file() else None

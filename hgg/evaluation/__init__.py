@@ -52,7 +52,7 @@ from typing import Any
 
 _HOMES: dict[str, tuple[str, ...]] = {
     "hgg.evaluation.benchmark": ("BenchPolicy", "benchmark"),
-    "hgg.evaluation.chunk": ("DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "fly_episodes",
+    "hgg.evaluation.chunk": ("DEFAULT_CHUNK", "EPISODE_COLUMNS", "ROUTE_COLUMNS", "EvalVecEnv", "fly_episodes",
                              "fly_first_episodes", "run_chunk"),
     "hgg.evaluation.factory": ("OBS_DIM", "ControllerSpec", "ModelMismatchError",
                                "build_controller", "check_controller", "controller_provenance",

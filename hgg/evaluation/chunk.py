@@ -20,7 +20,7 @@ from hgg.evaluation.seeds import episode_seed
 from hgg.model.params import Scenario
 from hgg.model.scenarios import scenario_for
 
-__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "EvalVecEnv", "fly_episodes", "fly_first_episodes",
+__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "ROUTE_COLUMNS", "columns_for", "EvalVecEnv", "fly_episodes", "fly_first_episodes",
            "run_chunk", "single_threaded_torch"]
 
 DEFAULT_CHUNK = 1000
@@ -47,6 +47,28 @@ squares, from which :mod:`hgg.results.tables` pools Table 8's all-time-steps sta
 ``gain_*`` below 1 mark a failed actuator.
 """
 
+
+MAX_WAYPOINT_COLUMNS = 6
+"""Waypoints with a cross-track column in ``episodes.csv`` (the kernel's most)."""
+
+ROUTE_COLUMNS: tuple[str, ...] = (
+    "waypoints", "waypoints_passed",
+    *(f"xtrack_wp{k + 1}_m" for k in range(MAX_WAYPOINT_COLUMNS)),
+    "zones", "zone_entry", "zone_clearance_m", "bank_reversals", "bank_rate_rms_deg_s",
+)
+"""Columns added to ``episodes.csv`` when a scenario flown has a route (waypoints or zones):
+the waypoints and how many were passed; the cross-track error at each waypoint's gate [m],
+positive left of the route (empty past the episode's waypoints or where one was not
+reached); the zones, whether any was entered (``zone_entry``, also counted in ``violation``),
+and the least clearance from any zone [m] (negative inside); bank reversals and the bank-rate
+RMS over guidance steps [deg/s]. Evaluations without routes keep :data:`EPISODE_COLUMNS`
+alone, so their files are as before."""
+
+
+def columns_for(scenarios: Any) -> tuple[str, ...]:
+    """The ``episodes.csv`` columns of an evaluation of these scenario objects."""
+    routed = any(s.route.active for s in scenarios)
+    return EPISODE_COLUMNS + (ROUTE_COLUMNS if routed else ())
 
 
 class EvalVecEnv(GlideVecEnv):
@@ -118,6 +140,21 @@ def _row(info: dict[str, Any], ep: Any) -> dict[str, Any]:
         "density_scale": float(ep.density_scale),
         "gain_bank": float(ep.gain_bank),
         "gain_aoa": float(ep.gain_aoa),
+        **_route_row(info["route"], bool(v["zone"])),
+    }
+
+
+def _route_row(r: dict[str, Any], entered: bool) -> dict[str, Any]:
+    xt = list(r["xtrack_m"]) + [float("nan")] * (MAX_WAYPOINT_COLUMNS - len(r["xtrack_m"]))
+    return {
+        "waypoints": int(r["waypoints"]),
+        "waypoints_passed": int(r["waypoints_passed"]),
+        **{f"xtrack_wp{k + 1}_m": xt[k] for k in range(MAX_WAYPOINT_COLUMNS)},
+        "zones": int(r["zones"]),
+        "zone_entry": entered,
+        "zone_clearance_m": r["zone_clearance_m"],
+        "bank_reversals": int(r["bank_reversals"]),
+        "bank_rate_rms_deg_s": r["bank_rate_rms_deg_s"],
     }
 
 

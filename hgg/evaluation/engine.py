@@ -8,7 +8,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from hgg.evaluation.chunk import DEFAULT_CHUNK, EPISODE_COLUMNS, run_chunk, single_threaded_torch
+from hgg.evaluation.chunk import (
+    DEFAULT_CHUNK,
+    EPISODE_COLUMNS,
+    columns_for,
+    run_chunk,
+    single_threaded_torch,
+)
 from hgg.evaluation.factory import ControllerSpec, check_controller
 from hgg.evaluation.seeds import MAX_USER_SEED, SCENARIO_SEED_STRIDE
 from hgg.evaluation.workers import run_processes, run_ray
@@ -109,13 +115,17 @@ def evaluate(
         for b in bars:
             b.close()
     rows = [r for key in sorted(results) for r in results[key]]
-    return _frame(rows)
+    return _frame(rows, columns_for(flown))
 
 
-def _frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
-    df = pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
-    for c in ("success", "violation", "viol_heating", "viol_dyn_pressure", "viol_load"):
-        df[c] = df[c].astype(bool)
-    for c in ("episode", "seed", "path_count", "episode_steps"):
-        df[c] = df[c].astype(np.int64)
+def _frame(rows: list[dict[str, Any]], columns: tuple[str, ...] = EPISODE_COLUMNS) -> pd.DataFrame:
+    df = pd.DataFrame(rows, columns=list(columns))
+    for c in ("success", "violation", "viol_heating", "viol_dyn_pressure", "viol_load",
+              "zone_entry"):
+        if c in df:
+            df[c] = df[c].astype(bool)
+    for c in ("episode", "seed", "path_count", "episode_steps", "waypoints", "waypoints_passed",
+              "zones", "bank_reversals"):
+        if c in df:
+            df[c] = df[c].astype(np.int64)
     return df

@@ -12,7 +12,7 @@ from hgg.evaluation.chunk import EvalVecEnv, single_threaded_torch
 from hgg.evaluation.factory import check_controller
 from hgg.evaluation.seeds import episode_seed
 from hgg.model.params import Scenario
-from hgg.model.scenarios import get_scenario
+from hgg.model.scenarios import scenario_for
 
 __all__ = ["TRAJECTORY_OBS", "record_trajectory"]
 
@@ -40,10 +40,11 @@ def record_trajectory(
         target_phi`` [rad], ``alt_m``, path quantities ``heating_w_m2, dyn_pressure_pa,
         load_mps2``, the observation (:data:`TRAJECTORY_OBS`), the action taken from this
         state ``u_bank, u_aoa`` (NaN on the last row), and derived ``v_err_mps`` (norm of
-        the velocity-field error), ``gamma_ref`` and ``gamma_err`` [rad].
+        the velocity-field error), ``gamma_ref`` and ``gamma_err`` [rad]. The flown
+        :class:`~hgg.model.randomisation.Episode` (with its route) is in ``attrs["episode"]``.
     """
     check_controller(controller)
-    s = get_scenario(scenario)
+    s = scenario_for(controller, scenario)  # a policy flies with its own observation frame
     env = EvalVecEnv(1, s, enforce_constraints=False, seed=episode_seed(scenario, episode, seed),
                       record=True)
     controller.reset(1)
@@ -80,4 +81,5 @@ def record_trajectory(
     df.insert(0, "scenario", s.name)
     df.insert(1, "episode", episode)
     df.insert(2, "seed", episode_seed(scenario, episode, seed))
+    df.attrs["episode"] = env.first_episodes[0]  # its route (waypoints, zones) for the figures
     return df

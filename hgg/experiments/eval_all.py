@@ -6,7 +6,9 @@
 2. The LQR, when given, on :data:`hgg.model.scenarios.LQR_SCENARIOS` into ``OUT/lqr``.
 3. The numerical predictor-corrector (:mod:`hgg.baselines.npc`), when given, on the same
    scenarios as the policy into ``OUT/npc`` (comparison tables: ``docs/npc.md``).
-4. Tables 7, 8 (10, 11) into ``OUT/tables`` and figures into ``OUT/figures``.
+4. Beyond the paper, the route rows (:mod:`hgg.experiments.routes`) into ``OUT/routes``: the
+   paper policy as shipped and, once shipped, the route policy.
+5. Tables 7, 8 (10, 11) into ``OUT/tables`` and figures into ``OUT/figures``.
 
 ``OUT`` is built as a unit beside its final place (:class:`hgg.common.results_folder.ResultsFolder`),
 so an interrupted run leaves the previous results whole. ``hgg eval-all``
@@ -22,8 +24,10 @@ from typing import Any, NamedTuple
 
 from hgg.common.provenance import provenance
 from hgg.common.results_folder import ResultsFolder
-from hgg.evaluation.factory import ControllerSpec
+from hgg.common.shipped import route_policy
+from hgg.evaluation.factory import ControllerSpec, build_checked
 from hgg.evaluation.writers import evaluate_to_dir
+from hgg.experiments.routes import RouteFlown, fly_routes
 from hgg.model.scenarios import LQR_SCENARIOS, TEST_SCENARIOS
 
 __all__ = ["Flown", "POLICY_SCENARIOS", "evaluate_all"]
@@ -40,9 +44,20 @@ class Flown(NamedTuple):
     spec: ControllerSpec
 
 
+def _route_controllers(policy: Flown, episodes: int) -> list[RouteFlown]:
+    """The paper policy and, once one is shipped, the route policy (which flies Table 7's
+    rows too)."""
+    flown = [RouteFlown("paper policy", policy.controller, policy.spec, episodes)]
+    routed = route_policy()
+    if routed is not None:
+        spec = ControllerSpec("policy", str(routed))
+        flown.append(RouteFlown("route policy", build_checked(spec), spec, episodes, table7=True))
+    return flown
+
+
 def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                  npc: Flown | None, episodes: int, npc_episodes: int, seed: int,
-                 logdir: str | None, **engine: Any) -> dict[str, Any]:
+                 logdir: str | None, routes: bool = True, **engine: Any) -> dict[str, Any]:
     """Fly every controller, write the tables and figures, commit ``out`` as one folder.
 
     Args:
@@ -55,6 +70,7 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
         seed: the user seed S of :mod:`hgg.evaluation`.
         logdir: learning curves for Figs. 4-5 (a CSV or a TensorBoard run), or None to
             leave those figures out.
+        routes: also fly the route rows (:mod:`hgg.experiments.routes`) into ``out/routes``.
         **engine: :func:`hgg.evaluation.engine.evaluate` options (workers, backend,
             progress, chunk_size, ray_address).
 
@@ -76,6 +92,9 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
             evaluate_to_dir(npc.controller, npc.spec, list(POLICY_SCENARIOS), npc_episodes,
                             seed, folder.path / "npc", trajectory=None, label="npc",
                             staged=False, **engine)
+        if routes:
+            fly_routes(folder.path / "routes", _route_controllers(policy, episodes), seed,
+                       **engine)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
         folder.commit(provenance(label="eval-all", episodes_per_scenario=episodes,

@@ -174,6 +174,30 @@ def _lqr_section(got: Mapping[str, Any]) -> list[str]:
             *_shortfall_lines(got["shortfalls_lqr"]), ""]
 
 
+def _routes_section(results: Path, page: Path) -> list[str]:
+    """Beyond the paper: the route table and the ground-track figure (``results/routes``)."""
+    routes = results / "routes"
+    L = ["## Beyond the paper: routes, zones and the globe", "",
+         "Sec. IV.A's spline waypoints, lateral diverts, no-fly zones and the whole globe "
+         "(method and reading: [routes.md](routes.md)). Success, violation (path limits or a "
+         "zone) and zone-entry rates with 95 % Wilson intervals; the least clearance from any "
+         "zone over all episodes (negative: inside); the mean |cross-track error| at each "
+         "waypoint's gate; bank reversals and bank-rate RMS per episode.", ""]
+    table = routes / "routes.md"
+    if not table.exists():
+        return L + ["No route results in this results folder yet (`make eval-all`).", ""]
+    L += [table.read_text().rstrip(), ""]
+    fig = routes / "ground_tracks.png"
+    if fig.exists():
+        fig_out = page.parent / "figures"
+        fig_out.mkdir(parents=True, exist_ok=True)
+        with atomic_path(fig_out / fig.name) as tmp:
+            shutil.copyfile(fig, tmp)
+        cap = "Ground tracks of episode 0 of each route row: waypoints (diamonds), zones (red)"
+        L += [f"![{cap}](figures/{fig.name})", "", f"*{cap}*", ""]
+    return L
+
+
 def _figure_lines(figs: Path, page: Path) -> list[str]:
     """Copy the figures' PNGs into ``figures/`` beside the page and show them with captions."""
     shown = []
@@ -217,5 +241,6 @@ def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str
     if "table7" in got:
         L += _policy_section(got)
     L += _lqr_section(got)
+    L += _routes_section(results, page)
     L += _figure_lines(figs, page)
     return atomic_write_text(page, "\n".join(L).rstrip() + "\n")
