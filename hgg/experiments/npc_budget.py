@@ -62,12 +62,20 @@ class Setting:
 
 
 FLOOR = {"dt_pred_s": 2.0, "dt_terminal_s": 0.5, "tol_m": 1.0, "max_predictions": 16}
+REVERSAL = {"terminal_law": "reversal", "cycle_in_terminal": False, "predict_to_pass": False,
+            "dt_terminal_s": 2.0}
+"""The terminal phase before issue 23's item 2: reversals only, its predictions re-evaluating
+the law at every 2 s step and ending at the target energy (the budget's first baseline)."""
 SETTINGS: tuple[Setting, ...] = (
     Setting("default", "baseline"),
+    Setting("reversal law", "terminal law", REVERSAL),
+    Setting("Newton, no cycle model", "terminal law", {"cycle_in_terminal": False}),
+    Setting("Newton, to e_f", "terminal law", {"predict_to_pass": False}),
+    Setting("reversal, plant lag 0", "terminal law", REVERSAL, {"lag_s": 0.0}),
     Setting("dt_pred 5 s", "predictor step", {"dt_pred_s": 5.0}),
     Setting("dt_pred 2 s", "predictor step", {"dt_pred_s": 2.0}),
     Setting("dt_pred 1 s", "predictor step", {"dt_pred_s": 1.0}),
-    Setting("dt_terminal 0.5 s", "terminal predictor step", {"dt_terminal_s": 0.5}),
+    Setting("dt_terminal 1 s", "terminal predictor step", {"dt_terminal_s": 1.0}),
     Setting("plant lag 0", "actuator lag (not in the predictor)", {}, {"lag_s": 0.0}),
     Setting("tol 50 m", "corrector tolerance", {"tol_m": 50.0}),
     Setting("tol 10 m", "corrector tolerance", {"tol_m": 10.0}),
@@ -76,7 +84,7 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("guidance 2 s", "guidance cycle", {}, {"guidance_period_s": 2.0}),
     Setting("guidance 1 s", "guidance cycle", {}, {"guidance_period_s": 1.0}),
     Setting("no terminal phase", "terminal phase", {"terminal_time_s": 0.0}),
-    Setting("terminal, no alpha", "terminal phase", {"terminal_alpha": False}),
+    Setting("terminal, no alpha", "terminal phase", {**REVERSAL, "terminal_alpha": False}),
     Setting("terminal 150 s", "terminal phase", {"terminal_time_s": 150.0}),
     Setting("fine predictor + tight corrector", "combined", FLOOR),
     Setting("... + guidance 1 s", "combined", FLOOR, {"guidance_period_s": 1.0}),

@@ -15,6 +15,8 @@ from hgg.model.params import Scenario
 __all__ = ["NPCConfig", "predictor_constants", "target_energy"]
 
 D2R = math.pi / 180.0
+TERMINAL_LAWS = ("newton", "reversal")
+"""The values of :attr:`NPCConfig.terminal_law`."""
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,13 @@ class NPCConfig:
         dt_pred_s: RK4 step of the predictor [s].
         dt_terminal_s: RK4 step of the terminal phase's (short) predictions [s].
         t_max_pred_s: longest prediction [s].
+        cycle_in_profile, cycle_in_terminal: the profile's (terminal phase's) predictions
+            fly the guidance law as the controller does, once per guidance period with the
+            bank and AoA ramping to the command by the period's end (the lag-inverting rate
+            commands), instead of re-evaluating it at every predictor step with the angles
+            slewing at their rate limits. The terminal step should divide the period.
+        predict_to_pass: the terminal phase's predictions end where the vehicle passes the
+            target (where the flight ends), not at the target energy.
         tol_m: the corrector stops when |range to go at e_f| is below this [m].
         max_predictions: predictions per sigma_0 solve, at most.
         corridor_deg: (half-width at ``corridor_v0_mps`` and above, at the target speed) of
@@ -50,12 +59,28 @@ class NPCConfig:
         min_drag_acc: the filters update only above this model drag acceleration [m/s^2].
         max_bank_change_deg: the lift filter skips cycles whose bank changed more [deg].
         terminal_time_s: below this predicted time to go the terminal phase begins: the
-            bank magnitude is held, and the corridor gives way to reversals timed by the
-            predicted cross-range (:func:`hgg.baselines.npc.corrector.terminal_signs`) [s].
-        xr_deadband_m: terminal reversals only where the predicted miss exceeds this [m].
-        dwell_s: least time between two terminal reversals [s].
-        terminal_alpha: in the terminal phase, steer the altitude where the vehicle passes
-            the target with alpha_f (:func:`hgg.baselines.npc.corrector.terminal_alpha`).
+            profile and the corridor give way to the terminal law [s].
+        terminal_law: ``"newton"``: each cycle, the signed bank and alpha_f held to the end
+            are re-solved together for zero predicted cross-range and the target altitude
+            where the vehicle passes the target
+            (:func:`hgg.baselines.npc.corrector.terminal_newton`); ``"reversal"``: the
+            earlier law, the bank magnitude held and only its sign changed, by reversals
+            timed by the predicted cross-range
+            (:func:`hgg.baselines.npc.corrector.terminal_signs`), with alpha_f steering the
+            altitude (``terminal_alpha``).
+        terminal_xr_tol_m, terminal_alt_tol_m: the Newton law stops when the predicted
+            cross-range and altitude error at the pass are within these [m].
+        terminal_bank_step_deg, terminal_alpha_step_deg: largest Newton step on the signed
+            bank and on alpha_f [deg].
+        terminal_d_bank_deg: finite-difference step of the bank in the Newton law [deg]
+            (alpha_f's is ``d_alpha_deg``).
+        terminal_iters: Newton steps per guidance cycle, at most (each one prediction,
+            after three for the point and its Jacobian).
+        xr_deadband_m: reversal law: reversals only where the predicted miss exceeds
+            this [m].
+        dwell_s: reversal law: least time between two terminal reversals [s].
+        terminal_alpha: reversal law: steer the altitude where the vehicle passes the
+            target with alpha_f (:func:`hgg.baselines.npc.corrector.terminal_alpha`).
         skip_restarted: in an evaluation env (which restarts ended rows on the nominal
             episode and ignores them), do not fly the restarted rows.
         parallel: run the corrector on numba's threads.
@@ -69,8 +94,11 @@ class NPCConfig:
     d_alpha_deg: float = 1.0
     correct_alpha: bool = True
     dt_pred_s: float = 10.0
-    dt_terminal_s: float = 2.0
+    dt_terminal_s: float = 2.5
     t_max_pred_s: float = 3000.0
+    cycle_in_profile: bool = False
+    cycle_in_terminal: bool = True
+    predict_to_pass: bool = True
     tol_m: float = 200.0
     max_predictions: int = 8
     corridor_deg: tuple[float, float] = (8.0, 1.5)
@@ -87,6 +115,13 @@ class NPCConfig:
     min_drag_acc: float = 0.3
     max_bank_change_deg: float = 10.0
     terminal_time_s: float = 75.0
+    terminal_law: str = "newton"
+    terminal_xr_tol_m: float = 2.0
+    terminal_alt_tol_m: float = 20.0
+    terminal_bank_step_deg: float = 15.0
+    terminal_alpha_step_deg: float = 3.0
+    terminal_d_bank_deg: float = 1.0
+    terminal_iters: int = 3
     xr_deadband_m: float = 50.0
     dwell_s: float = 5.0
     terminal_alpha: bool = True
@@ -100,6 +135,19 @@ class NPCConfig:
         if bad:
             raise TypeError(f"NPCConfig has no field(s) {sorted(bad)}; valid: {sorted(names)}")
         return replace(self, **kw)
+
+    def __post_init__(self) -> None:
+        if self.terminal_law not in TERMINAL_LAWS:
+            raise ValueError(f"NPCConfig.terminal_law must be one of {TERMINAL_LAWS}, "
+                             f"not {self.terminal_law!r}")
+
+    def terminal_params(self) -> np.ndarray:
+        """The Newton terminal law's settings as the vector
+        :func:`hgg.baselines.npc.corrector.terminal_newton` reads (SI units, radians)."""
+        return np.array([self.terminal_xr_tol_m, self.terminal_alt_tol_m,
+                         self.terminal_bank_step_deg * D2R, self.terminal_alpha_step_deg * D2R,
+                         self.terminal_d_bank_deg * D2R, self.d_alpha_deg * D2R,
+                         float(self.terminal_iters)])
 
 
 def target_energy(s: Scenario) -> float:
@@ -143,6 +191,7 @@ def predictor_constants(s: Scenario, cfg: NPCConfig) -> np.ndarray:
     pc[pr.Q_AF_MIN] = max(lo, v.aoa_limits_deg[0]) * D2R
     pc[pr.Q_AF_MAX] = min(hi, v.aoa_limits_deg[1]) * D2R
     pc[pr.Q_AF_STEP] = cfg.alpha_f_step_deg * D2R
+    pc[pr.Q_PERIOD] = sim.guidance_period_s if cfg.cycle_in_profile else 0.0
     # load table: sqrt(C_L^2 + C_D^2) over the AoA range, cut where it stops increasing
     alpha = np.linspace(v.aoa_limits_deg[0], v.aoa_limits_deg[1], 81) * D2R
     cl, cd = coefficients.py_func(alpha, *v.lift_coeffs, *v.drag_coeffs)  # type: ignore[attr-defined]

@@ -138,6 +138,10 @@ class NPCController:
             # terminal predictions are short: a finer step times the crossing of the target
             self.pc_term = self.pc.copy()
             self.pc_term[pr.Q_DT] = self.cfg.dt_terminal_s
+            self.pc_term[pr.Q_PERIOD] = (s.simulation.guidance_period_s
+                                         if self.cfg.cycle_in_terminal else 0.0)
+            self.pc_term[pr.Q_TO_PASS] = 1.0 if self.cfg.predict_to_pass else 0.0
+            self._tprm = self.cfg.terminal_params()
             self._c = env.sim.C
             self._lag = s.actuator.lag_s
             self._period = s.simulation.guidance_period_s
@@ -272,28 +276,50 @@ class NPCController:
             corr = co.correct_batch_parallel if self.cfg.parallel else co.correct_batch
             corr(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD, active, full,
                  self.pc, self.last, npred)
-        # terminal phase: reverse when the bank held to the end would miss by more than
-        # the dead band and reversing now would miss by less (a dwell time between
-        # reversals, which cost vertical lift, keeps them from chattering)
         if terminal.any() and not frozen:
-            xr = np.zeros((n, 2))
-            co.terminal_signs(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
-                              terminal, self.pc_term, xr)
-            rev = (terminal & (np.abs(xr[:, 0]) > self.cfg.xr_deadband_m)
-                   & (np.abs(xr[:, 1]) < np.abs(xr[:, 0])) & (t - self.t_rev >= self.cfg.dwell_s))
-            self.sign = np.where(rev, -self.sign, self.sign)
-            self.t_rev = np.where(rev, t, self.t_rev)
-            self._xr = xr[:, 0]
-        tgt_alt = terminal & (not frozen) & self.cfg.terminal_alpha
-        if tgt_alt.any():
-            hx = np.zeros(n)
-            co.terminal_alpha(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
-                              tgt_alt, self.pc_term, hx)
+            if self.cfg.terminal_law == "newton":
+                npred += self._terminal_newton(x, tgt, terminal)
+            else:
+                self._terminal_reversal(x, tgt, t, terminal)
         self.npred += npred
         self.e_plan = np.where(active, pr.energy(x[:, 0], x[:, 3], self.pc[pr.Q_MU]),
                                self.e_plan)
         self._terminal = terminal
         return npred
+
+    def _terminal_newton(self, x: np.ndarray, tgt: np.ndarray,
+                         terminal: np.ndarray) -> np.ndarray:
+        """Terminal law ``"newton"``: the signed bank and alpha_f held to the end, re-solved
+        for zero predicted cross-range and the target altitude at the pass.
+
+        Returns:
+            The predictions made for each episode (N,) int64.
+        """
+        res = np.zeros((x.shape[0], 4))
+        co.terminal_newton(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
+                           terminal, self.pc_term, self._tprm, res)
+        self._xr = res[:, 0]
+        return res[:, 2].astype(np.int64)
+
+    def _terminal_reversal(self, x: np.ndarray, tgt: np.ndarray, t: np.ndarray,
+                           terminal: np.ndarray) -> None:
+        """Terminal law ``"reversal"``: reverse when the bank held to the end would miss by
+        more than the dead band and reversing now would miss by less (a dwell time between
+        reversals, which cost vertical lift, keeps them from chattering); alpha_f steers
+        the altitude at the pass."""
+        n = x.shape[0]
+        xr = np.zeros((n, 2))
+        co.terminal_signs(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
+                          terminal, self.pc_term, xr)
+        rev = (terminal & (np.abs(xr[:, 0]) > self.cfg.xr_deadband_m)
+               & (np.abs(xr[:, 1]) < np.abs(xr[:, 0])) & (t - self.t_rev >= self.cfg.dwell_s))
+        self.sign = np.where(rev, -self.sign, self.sign)
+        self.t_rev = np.where(rev, t, self.t_rev)
+        self._xr = xr[:, 0]
+        if self.cfg.terminal_alpha:
+            hx = np.zeros(n)
+            co.terminal_alpha(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD,
+                              terminal, self.pc_term, hx)
 
     def _record(self, t: np.ndarray, x: np.ndarray, tgt: np.ndarray, psi_err: np.ndarray,
                 cor: np.ndarray, npred: np.ndarray) -> None:

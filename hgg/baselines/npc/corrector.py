@@ -5,8 +5,9 @@
 target energy is zero; :func:`correct_batch` runs it for every episode of a batch, and also
 one secant step on ``alpha_f`` (two solves: at ``alpha_f`` and ``alpha_f + d_alpha``) so that
 the altitude at the target energy is the target altitude, which with the energy fixed also
-makes the speed the target speed. :func:`terminal_signs` and :func:`terminal_alpha` serve the
-terminal phase. Every solve asks the predictor (:func:`hgg.baselines.npc.predictor.predict_one`)
+makes the speed the target speed. :func:`terminal_newton` is the terminal phase's law (bank and
+alpha_f for zero predicted cross-range and the target altitude where the vehicle passes the
+target); :func:`terminal_signs` and :func:`terminal_alpha` serve the older reversal-only law. Every solve asks the predictor (:func:`hgg.baselines.npc.predictor.predict_one`)
 where a trial profile ends; the constant vector ``pc`` and the prediction's outputs are laid
 out as that module says (``Q_*``, ``O_*``).
 """
@@ -24,6 +25,7 @@ from hgg.baselines.npc.predictor import (
     O_HX,
     O_OK,
     O_S,
+    O_T,
     O_XR,
     Q_AF_MAX,
     Q_AF_MIN,
@@ -43,6 +45,7 @@ __all__ = [
     "correct_batch_parallel",
     "terminal_signs",
     "terminal_alpha",
+    "terminal_newton",
 ]
 
 
@@ -290,3 +293,99 @@ def terminal_alpha(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, pc, HX):  # type: ign
             a0, f0, a1 = a1, f1, a2
         AF[i] = best_a
         HX[i] = best_f
+
+
+@jit
+def _pass_point(x0, tlon, tlat, b, af, kL, kD, pc, out):  # type: ignore[no-untyped-def]
+    """(cross-range [m], altitude error [m]) where the vehicle passes the target, with the
+    signed bank ``b`` [rad] (its sign the side, its magnitude held) and ``af`` to the end."""
+    s = 1.0 if b >= 0.0 else -1.0
+    predict_one(x0, tlon, tlat, s, abs(b), af, kL, kD, pc, out, True)
+    return out[O_XR], out[O_HX] - pc[Q_HTARG]
+
+
+@jit
+def _newton_one(x0, tlon, tlat, b0, a0, kL, kD, pc, prm, out):  # type: ignore[no-untyped-def]
+    """Damped Newton iteration on (signed bank, alpha_f) for one episode; see
+    :func:`terminal_newton`. Returns (bank, alpha_f, cross-range, altitude error,
+    predictions)."""
+    smax, lo, hi = pc[Q_SIGMAX], pc[Q_AF_MIN], pc[Q_AF_MAX]
+    tol_x, tol_h, step_b, step_a, db, da, iters = prm[0], prm[1], prm[2], prm[3], prm[4], \
+        prm[5], int(prm[6])
+    x, h = _pass_point(x0, tlon, tlat, b0, a0, kL, kD, pc, out)
+    n = 1
+    b, a = b0, a0
+    if abs(x) < tol_x and abs(h) < tol_h:
+        return b, a, x, h, n
+    # finite-difference Jacobian of (cross-range, altitude error), stepping inwards
+    bb = b0 + db if b0 + db <= smax else b0 - db
+    aa = a0 + da if a0 + da <= hi else a0 - da
+    xb, hb = _pass_point(x0, tlon, tlat, bb, a0, kL, kD, pc, out)
+    xa, ha = _pass_point(x0, tlon, tlat, b0, aa, kL, kD, pc, out)
+    n += 2
+    j11, j21 = (xb - x) / (bb - b0), (hb - h) / (bb - b0)
+    j12, j22 = (xa - x) / (aa - a0), (ha - h) / (aa - a0)
+    det = j11 * j22 - j12 * j21
+    for _ in range(iters):
+        # chord Newton (the Jacobian is kept); a near-singular Jacobian falls back to the
+        # diagonal (bank for cross-range, alpha_f for altitude)
+        if abs(det) > 1e-3 * abs(j11 * j22) and det != 0.0:
+            d_b = (-x * j22 + h * j12) / det
+            d_a = (-h * j11 + x * j21) / det
+        else:
+            d_b = -x / j11 if j11 != 0.0 else 0.0
+            d_a = -h / j22 if j22 != 0.0 else 0.0
+        # one scale for both components keeps the step along the Newton direction
+        w = min(1.0, step_b / max(abs(d_b), 1e-12), step_a / max(abs(d_a), 1e-12))
+        improved = False
+        for _half in range(3):  # backtracking: halve a step that does not improve
+            b1 = min(smax, max(-smax, b + w * d_b))
+            a1 = min(hi, max(lo, a + w * d_a))
+            x1, h1 = _pass_point(x0, tlon, tlat, b1, a1, kL, kD, pc, out)
+            n += 1
+            if abs(x1) + abs(h1) < abs(x) + abs(h):
+                improved = True
+                break
+            w *= 0.5
+        if not improved:
+            break
+        b, a, x, h = b1, a1, x1, h1
+        if abs(x) < tol_x and abs(h) < tol_h:
+            break
+    return b, a, x, h, n
+
+
+@jit
+def terminal_newton(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, pc, prm, RES):  # type: ignore[no-untyped-def]
+    """Terminal law: the signed bank b = sign x |sigma| and alpha_f, both held to the end,
+    that make the predicted cross-range where the vehicle passes the target zero and the
+    altitude there the target altitude.
+
+    A damped chord-Newton iteration on the 2 x 2 system from the bank and alpha_f in force:
+    one prediction at the current point, two finite-difference predictions for the
+    Jacobian, then up to ``prm[6]`` steps (each clipped to ``prm[2]``, ``prm[3]`` rad),
+    stopping when the cross-range is within ``prm[0]`` m and the altitude error within
+    ``prm[1]`` m, or when a step does not reduce |cross-range| + |altitude error|. Solving
+    both together is what keeps the bank magnitude (which also sets the vertical lift) and
+    alpha_f (which also sets the lateral lift) from undoing each other. A bank through zero
+    is a reversal, slewed in the prediction as in flight.
+
+    Args:
+        X, TGT, KL, KD, ACTIVE, pc: as :func:`correct_batch` (``pc`` with the terminal step).
+        SIGN, SIG0, AF: (N,) bank sign, magnitude [rad] and alpha_f [rad], updated in place.
+        prm: (7,) tolerances on cross-range and altitude [m], largest bank and alpha_f
+            steps [rad], finite-difference steps of bank and alpha_f [rad], iterations.
+        RES: (N, 4) written: predicted cross-range [m], altitude error [m] at the pass,
+            predictions made, predicted time to go [s].
+    """
+    out = np.empty(NO)
+    for i in range(X.shape[0]):
+        if not ACTIVE[i]:
+            continue
+        s = 1.0 if SIGN[i] >= 0.0 else -1.0
+        b, a, x, h, n = _newton_one(X[i], TGT[i, 0], TGT[i, 1], s * SIG0[i], AF[i], KL[i],
+                                    KD[i], pc, prm, out)
+        SIGN[i] = 1.0 if b >= 0.0 else -1.0
+        SIG0[i] = abs(b)
+        AF[i] = a
+        RES[i, 0], RES[i, 1], RES[i, 2], RES[i, 3] = x, h, n, out[O_T]

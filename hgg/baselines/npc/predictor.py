@@ -46,9 +46,9 @@ from hgg.core.geometry import haversine
     Q_AREA, Q_KHEAT, Q_VHOLD, Q_AHOLD, Q_BRATE, Q_ARATE, Q_HTARG, Q_VTARG, Q_EF, Q_QMAX,
     Q_QDOTMAX, Q_NMAX, Q_COR0, Q_COR1, Q_COR_V0, Q_SIGF, Q_DT, Q_TMAX, Q_AMIN, Q_AMAX,
     Q_SIGMAX, Q_BAND, Q_TAU_H, Q_TAU_G, Q_TOL, Q_ITERS, Q_DALPHA, Q_AF_MIN, Q_AF_MAX,
-    Q_AF_STEP, Q_NTAB,
-) = range(43)
-NQ = 43
+    Q_AF_STEP, Q_PERIOD, Q_TO_PASS, Q_NTAB,
+) = range(45)
+NQ = 45
 """Length of the fixed part of ``pc``; the load table (AoA [rad], sqrt(C_L^2 + C_D^2))
 follows as two blocks of ``pc[Q_NTAB]`` numbers."""
 
@@ -234,6 +234,10 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
     if den <= 0.0:
         den = 1e-9
     brate, arate = pc[Q_BRATE], pc[Q_ARATE]
+    period = pc[Q_PERIOD]
+    t_cyc = 0.0
+    s_cmd = 0.0
+    a_cmd = 0.0
     xs = np.empty(6)
     k1 = np.empty(6)
     k2 = np.empty(6)
@@ -277,7 +281,18 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
         s_cur = -d if (passed or along < 0.0) else d
         h_last = x[0] - re
         along_prev, cross_prev = along, cross
-        if e >= ef or t >= pc[Q_TMAX] or x[0] - re < 0.0:
+        # the terminal mode may fly on past e_f: the flight ends where it passes the target
+        to_pass = hold_sign and pc[Q_TO_PASS] > 0.0
+        if to_pass and (passed or x[3] < 0.5 * pc[Q_VTARG]):
+            out[O_S] = s_cur
+            out[O_H] = x[0] - re
+            out[O_V] = x[3]
+            out[O_T] = t
+            out[O_GAMMA] = x[4]
+            out[O_LON], out[O_LAT] = x[1], x[2]
+            ok = 1.0 if passed else 0.0
+            break
+        if (e >= ef and not to_pass) or t >= pc[Q_TMAX] or x[0] - re < 0.0:
             if e >= ef and t > 0.0:
                 w = (ef - e_prev) / (e - e_prev) if e > e_prev else 1.0
                 out[O_S] = s_prev + w * (s_cur - s_prev)
@@ -297,26 +312,35 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
                 out[O_LON], out[O_LAT] = x[1], x[2]
                 ok = 1.0 if e >= ef else 0.0
             break
-        cor = corridor(x[3], pc)
-        if hold_sign:
-            pass
-        elif psi_err > cor and sign > 0.0:
-            sign = -1.0
-            rev += 1.0
-        elif psi_err < -cor and sign < 0.0:
-            sign = 1.0
-            rev += 1.0
-        # FNPEG's linear profile; held constant in the terminal mode (hold_sign)
-        mag = sigma0 if hold_sign else sigma0 + (pc[Q_SIGF] - sigma0) * (e - e_now) / den
-        mag = min(pc[Q_SIGMAX], max(0.0, mag))
-        a_cmd = aoa_schedule(x[3], alpha_f, pc)
         lift, drag, rho = _aero(x[0], x[3], alp, kL, kD, pc)
         q = dynamic_pressure(rho, x[3])
-        a_cmd = min(a_cmd, aoa_limit(q, kL, kD, pc))
-        if x[3] >= pc[Q_VHOLD]:
-            a_cmd = pc[Q_AHOLD]
-        mag = min(mag, bank_limit(x[0], x[3], x[4], lift / pc[Q_MASS], drag / pc[Q_MASS], pc))
-        s_cmd = sign * mag
+        if period <= 0.0 or t >= t_cyc - 1e-6:
+            # the guidance law: every step, or (period > 0) once per guidance cycle, held
+            # over it, with bank and AoA ramping to the command by the cycle's end as the
+            # controller's lag-inverting rate commands make them do
+            cor = corridor(x[3], pc)
+            if hold_sign:
+                pass
+            elif psi_err > cor and sign > 0.0:
+                sign = -1.0
+                rev += 1.0
+            elif psi_err < -cor and sign < 0.0:
+                sign = 1.0
+                rev += 1.0
+            # FNPEG's linear profile; held constant in the terminal mode (hold_sign)
+            mag = sigma0 if hold_sign else sigma0 + (pc[Q_SIGF] - sigma0) * (e - e_now) / den
+            mag = min(pc[Q_SIGMAX], max(0.0, mag))
+            a_cmd = aoa_schedule(x[3], alpha_f, pc)
+            a_cmd = min(a_cmd, aoa_limit(q, kL, kD, pc))
+            if x[3] >= pc[Q_VHOLD]:
+                a_cmd = pc[Q_AHOLD]
+            mag = min(mag, bank_limit(x[0], x[3], x[4], lift / pc[Q_MASS], drag / pc[Q_MASS],
+                                      pc))
+            s_cmd = sign * mag
+            if period > 0.0:
+                brate = min(pc[Q_BRATE], abs(s_cmd - sig) / period)
+                arate = min(pc[Q_ARATE], abs(a_cmd - alp) / period)
+                t_cyc = t + period
         # path quantities at the step start (Eq. 8), for the constraint check
         pk_qdot = max(pk_qdot, heating_rate(rho, x[3], pc[Q_KHEAT]))
         pk_q = max(pk_q, q)
