@@ -14,6 +14,10 @@ Each guidance cycle (one env step, 5 s), for every episode of the batch:
    (:func:`hgg.baselines.npc.predictor.corridor`), which narrows with speed.
 4. **Corrector** (:func:`hgg.baselines.npc.corrector.correct_batch`): sigma_0 for zero range
    to go at the target energy, and one secant step on alpha_f for the target altitude there.
+   In the terminal phase (predicted time to go below ``terminal_time_s``) the terminal law
+   instead: by default the signed bank and alpha_f for zero cross-range and the target
+   altitude where the vehicle passes the target
+   (:func:`hgg.baselines.npc.corrector.terminal_newton`).
 5. **Commands.** Bank sign x min(sigma_0, bank limit), AoA from the schedule within the load
    limit, both turned into the rate commands that reach them at the end of the period
    through the env's first-order actuator lag, clipped to the rate limits ([-1, 1]).

@@ -16,7 +16,11 @@ controller flies:
   :func:`aoa_limit` (load), whose peaks it records.
 
 RK4 in time with step ``dt`` (default 10 s); the terminal values are interpolated linearly in
-energy between the last two steps. The state vector is (R, theta, phi, V, gamma, psi, sigma,
+energy between the last two steps. Two switches in ``pc`` serve the terminal phase:
+``Q_PERIOD`` > 0 evaluates the law once per guidance period with the angles ramping to the
+command by the period's end (the controller's lag-inverting rate commands), and
+``Q_TO_PASS`` > 0 makes a ``hold_sign`` prediction run on past the target energy to where
+the vehicle passes the target (where the flight ends). The state vector is (R, theta, phi, V, gamma, psi, sigma,
 alpha).
 
 The corrector that searches over these predictions is :mod:`hgg.baselines.npc.corrector`.
