@@ -199,3 +199,36 @@ def test_route_overrides_are_checked():
         get_scenario("Optim", {"lateral_at": [0.5], "zone_count": 1})
     s = get_scenario("Optim", {"lateral_at": [0.3, 0.6], "lateral_offset": [0.1, 0.1]})
     assert s.route.lateral_at == (0.3, 0.6)
+
+
+def test_a_route_and_its_mirror_image_observe_the_same_in_the_mirror_frame():
+    """The mirror frame negates the waypoints' latitudes with the state's: a route and its
+    mirror image (south of the equator) observe the same, step for step, under one action
+    sequence."""
+    from hgg.envs.glide import GlideEnv
+
+    x0 = (RE + 90.0e3, 0.3, 10.0 * D2R, 7400.0, -0.5 * D2R, 5.0 * D2R, 40.0 * D2R, 0.0)
+    tlon, tlat = 0.3 + 7.0e6 / RE, 14.0 * D2R
+    wp = offset_point(x0[1], x0[2], tlon, tlat, 0.5, 700.0e3, RE)
+
+    def env(sign: float):
+        e = GlideEnv("Ideal", overrides={"mirror_frame": True, "velocity_error_frame": "track"},
+                     enforce_constraints=False)
+        e.reset(seed=0)
+        x = list(x0)
+        x[2], x[5] = sign * x[2], sign * x[5]
+        ep = e.episode.replace(state0=tuple(x), target_lon=tlon, target_lat=sign * tlat,
+                               divert_lon=tlon, divert_lat=sign * tlat, v_init=7400.0,
+                               waypoints=((wp[0], sign * wp[1]),))
+        obs, _ = e.set_episode(ep)
+        return e, obs
+
+    (a, oa), (b, ob) = env(1.0), env(-1.0)
+    assert abs(oa[5]) > 1e-3  # the route bends: a heading error to observe
+    np.testing.assert_allclose(ob, oa, rtol=1e-6, atol=1e-3)
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        act = rng.uniform(-1, 1, size=2).astype(np.float32)
+        oa, *_ = a.step(act)
+        ob, *_ = b.step(act)
+        np.testing.assert_allclose(ob, oa, rtol=1e-6, atol=1e-3)
