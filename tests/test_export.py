@@ -4,7 +4,9 @@ The equivalence test flies torch with ONNX Runtime and NumPy shadowing it (fed t
 observations and episode starts at every step: their actions must agree to 1e-5), then flies
 each export on its own through the same episodes (success identical, closest approach to 1 cm,
 terminal miss within the float32 rounding floor; see docs/deploy.md): 200 full episodes per
-scenario, Optim and PV=10, in the default suite (about 2 s).
+scenario, Optim and PV=10, in the default suite. The float64 export (``--dtype float64``) is
+held to the issue's bounds without that floor: against torch flown in float64, actions to
+1e-5 and every episode's terminal and closest miss to 1 cm.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ CLOSEST_TOL_M = 0.01
 MISS_FLOOR_M = 0.25
 """Terminal-miss agreement [m]: the spread that a +-1 ulp change of torch's own float32
 actions already gives over these episodes (up to 0.13 m measured; docs/deploy.md)."""
+MISS_TOL_M = 0.01
+"""Terminal-miss agreement of the float64 export with torch in float64 [m] (the issue's)."""
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +46,15 @@ def exported(tmp_path_factory):
     th.set_num_threads(1)
     out = tmp_path_factory.mktemp("export") / "optim"
     manifest = export_for_flight(SHIPPED_MODEL_DIR, out)
+    return out, manifest
+
+
+@pytest.fixture(scope="module")
+def exported64(tmp_path_factory):
+    """The shipped policy, exported in float64."""
+    th.set_num_threads(1)
+    out = tmp_path_factory.mktemp("export64") / "optim"
+    manifest = export_for_flight(SHIPPED_MODEL_DIR, out, "float64")
     return out, manifest
 
 
@@ -72,23 +85,74 @@ def _metrics(infos):
             np.array([bool(i["success"]) for i in infos]))
 
 
-def _check_equivalence(folder, scenario, n):
+def _check_equivalence(folder, scenario, n, reference=None, miss_tol=MISS_FLOOR_M):
+    """Fly ``n`` episodes with torch (``reference``, default the float32 policy) shadowed by
+    both exports, then each export alone; returns the worst differences measured."""
     exports = [load_export("onnx", folder / "policy.onnx"), load_export("numpy", folder)]
-    shadow = Shadow(load_policy(SHIPPED_MODEL_DIR), exports)
+    shadow = Shadow(reference or load_policy(SHIPPED_MODEL_DIR), exports)
     miss, closest, success = _metrics(fly_episodes(shadow, n, scenario, seed=10_000_000))
     assert shadow.steps > 100  # full episodes were flown
     for name, worst in shadow.worst.items():
         assert worst <= ACTION_TOL, f"{name}: action differs from torch by {worst:.3g}"
+    measured = {}
     for ctrl in exports:
         m, c, s = _metrics(fly_episodes(ctrl, n, scenario, seed=10_000_000))
+        measured[ctrl.name] = {"action": shadow.worst[ctrl.name],
+                               "miss_m": float(np.abs(m - miss).max()),
+                               "closest_m": float(np.abs(c - closest).max())}
         assert (s == success).all(), ctrl.name
         assert np.abs(c - closest).max() <= CLOSEST_TOL_M, ctrl.name
-        assert np.abs(m - miss).max() <= MISS_FLOOR_M, ctrl.name
+        assert np.abs(m - miss).max() <= miss_tol, ctrl.name
+    return measured
 
 
 @pytest.mark.parametrize("scenario", ["Optim", "PV=10"])
 def test_exports_fly_the_torch_episodes(exported, scenario):
     _check_equivalence(exported[0], scenario, 200)
+
+
+@pytest.mark.parametrize("scenario", ["Optim", "PV=10"])
+def test_float64_exports_fly_the_float64_torch_episodes(exported64, scenario):
+    """No rounding floor in double precision: every episode's miss agrees to 1 cm."""
+    torch64 = build_controller("policy", str(SHIPPED_MODEL_DIR), precision="float64")
+    measured = _check_equivalence(exported64[0], scenario, 200, torch64, MISS_TOL_M)
+    print(f"\n{scenario} float64, worst over 200 episodes: {measured}")
+
+
+def test_float64_export_is_double_throughout(exported64, exported):
+    out, m = exported64
+    assert m["dtype"] == "float64" and m["onnx"]["state_dtype"] == "float64"
+    assert exported[1]["dtype"] == "float32" and exported[1]["onnx"]["state_dtype"] == "float32"
+    assert m["self_check_max_abs_action_diff"] <= 1e-12
+    with np.load(out / "policy.npz") as z64, np.load(exported[0] / "policy.npz") as z32:
+        for k in z32.files:
+            if k != "layout":
+                assert z64[k].dtype == np.float64, k
+                np.testing.assert_array_equal(z64[k], z32[k].astype(np.float64))  # exact cast
+    ctrl = load_export("onnx", out, precision="float64")
+    ctrl.reset(2)
+    action = ctrl.act(np.ones((2, 9)), None, np.ones(2))
+    assert action.dtype == np.float64 and ctrl._h.dtype == np.float64
+    with pytest.raises(ExportLoadError, match="a float64 export, not float32"):
+        load_export("numpy", out, precision="float32")
+
+
+def test_float64_torch_reference_leaves_the_float32_policy_alone():
+    ctrl = load_policy(SHIPPED_MODEL_DIR)
+    assert ctrl.with_precision("float32") is ctrl
+    twin = ctrl.with_precision("float64")
+    assert next(ctrl.policy.parameters()).dtype == th.float32
+    assert next(twin.policy.parameters()).dtype == th.float64
+    obs = np.array(ctrl.obs_mean)[None].repeat(3, 0) * np.array([[1.0], [2.0], [0.5]])
+    starts = np.ones(3)
+    a32 = ctrl.act(obs, None, starts)
+    a64 = twin.act(obs, None, starts)
+    assert a32.dtype == np.float32 and a64.dtype == np.float64
+    assert np.abs(a64 - a32).max() <= ACTION_TOL
+    with pytest.raises(ValueError, match="unknown precision"):
+        ctrl.with_precision("float16")
+    with pytest.raises(ValueError, match="takes no precision"):
+        build_controller("lqr", None, precision="float64")
 
 
 def test_manifest_says_what_the_files_are(exported):
@@ -204,8 +268,18 @@ def test_bench_prints_the_latency_table():
 
     result: dict = {}
     text = bench._deploy_part(result)
-    assert [r["runtime"].split(" (")[0] for r in result["deploy"]] == ["torch", "ONNX Runtime",
-                                                                       "NumPy"]
+    assert [r["runtime"].split(" (")[0] for r in result["deploy"]] == [
+        "torch", "ONNX Runtime", "NumPy", "ONNX Runtime float64", "NumPy float64"]
     assert all(r["p50_ms"] <= r["p99_ms"] <= r["max_ms"] and r["model_bytes"] > 0
                for r in result["deploy"])
     assert "Target p99 <= 0.1 ms" in text
+
+
+def test_cli_exports_in_float64_and_evaluates_it(tmp_path, capsys):
+    assert main(["export", "--dtype", "float64", "--out", str(tmp_path / "e64")]) == 0
+    assert "opset 17, float64 network" in capsys.readouterr().out
+    assert json.loads((tmp_path / "e64" / "manifest.json").read_text())["dtype"] == "float64"
+    assert main(["eval", "--controller", "onnx", "--model", str(tmp_path / "e64"),
+                 "--scenarios", "Optim", "--episodes", "4", "--no-progress",
+                 "--out", str(tmp_path / "r")]) == 0
+    assert (tmp_path / "r" / "episodes.csv").is_file()

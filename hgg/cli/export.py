@@ -15,6 +15,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "policy)")
     p.add_argument("--out", required=True,
                    help="folder to write policy.onnx, policy.npz and manifest.json into")
+    p.add_argument("--dtype", choices=("float32", "float64"), default="float32",
+                   help="the network's precision in both files: float32 (as trained, the "
+                   "default) or float64 (the parameters cast exactly; the closed loop then "
+                   "reproduces torch flown in float64 to well under 1 cm, docs/deploy.md)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -35,13 +39,14 @@ def run(args: argparse.Namespace) -> int:
     from hgg.learn.policy_io import PolicyLoadError
 
     try:
-        m = export_for_flight(args.model, args.out)
+        m = export_for_flight(args.model, args.out, args.dtype)
     except PolicyLoadError as exc:
         raise ModelRefusedError(str(exc)) from exc
     out = Path(args.out)
     for name, entry in m["files"].items():
         print(f"wrote {out / name} ({entry['bytes']} bytes, sha256 {entry['sha256'][:12]}...)")
-    print(f"wrote {out / 'manifest.json'}: ONNX opset {m['onnx']['opset']}, "
+    precision = "" if m["dtype"] == "float32" else f"{m['dtype']} network, "
+    print(f"wrote {out / 'manifest.json'}: ONNX opset {m['onnx']['opset']}, {precision}"
           f"{len(m['observation']['fields'])} observations, state "
           f"{m['recurrent_state']['layers']} x {m['recurrent_state']['hidden']} (h, c), "
           f"guidance period {m['guidance_period_s']} s; self-check max |action diff| "

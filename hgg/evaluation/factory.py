@@ -45,27 +45,37 @@ class ControllerSpec:
             ``policy.npz`` with the NumPy forward pass) or ``"module:callable"``, a
             factory called with ``path`` (or no argument when ``path`` is None).
         path: the model file for a policy, the reference for the LQR, the factory's argument.
+        precision: for ``"policy"``, ``"float64"`` flies the network with its parameters cast
+            to float64 (:meth:`hgg.learn.policy_io.PolicyController.with_precision`: the
+            reference of a float64 export); for ``"onnx"`` / ``"numpy"``, the dtype the file
+            must have. None: float32 for a policy, the file's own for an export.
     """
 
     kind: str = "policy"
     path: str | None = None
+    precision: str | None = None
 
     def build(self) -> Any:
         """Build the controller (imports its module on demand)."""
-        return build_controller(self.kind, self.path)
+        return build_controller(self.kind, self.path, self.precision)
 
 
-def build_controller(kind: str = "policy", path: str | None = None) -> Any:
+def build_controller(kind: str = "policy", path: str | None = None,
+                     precision: str | None = None) -> Any:
     """Build a controller by kind; see :class:`ControllerSpec`.
 
     Raises:
-        ValueError: unknown kind.
+        ValueError: unknown kind, or a precision for a kind that has none.
         ImportError: the controller's module is not available.
     """
+    if precision is not None and kind not in ("policy", *EXPORT_KINDS):
+        raise ValueError(f"controller kind {kind!r} takes no precision (only 'policy', "
+                         "'onnx' and 'numpy' do)")
     if kind == "policy":
         from hgg.learn.policy_io import load_policy
 
-        return load_policy(path)
+        ctrl = load_policy(path)
+        return ctrl if precision is None else ctrl.with_precision(precision)
     if kind == "lqr":
         from hgg.baselines.lqr.tracker import make_lqr_controller
 
@@ -78,7 +88,7 @@ def build_controller(kind: str = "policy", path: str | None = None) -> Any:
         # torch-free: the export's own loader (NumPy, and ONNX Runtime for "onnx")
         from hgg.learn.export.onnx_controller import load_export
 
-        return load_export(kind, path)
+        return load_export(kind, path, precision)
     if ":" in kind:
         mod_name, _, attr = kind.partition(":")
         factory = getattr(importlib.import_module(mod_name), attr)

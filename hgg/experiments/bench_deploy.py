@@ -1,4 +1,5 @@
-"""Latency of one guidance step of the exported policy: torch, ONNX Runtime, NumPy.
+"""Latency of one guidance step of the exported policy: torch, ONNX Runtime, NumPy (float32
+exports, and float64 ones: ``hgg export --dtype float64``).
 
 One observation per call, one thread, the recurrent state carried from call to call, as a
 flight computer runs the policy. The observations are those of real flights (the shipped
@@ -23,6 +24,9 @@ __all__ = ["TARGET_P99_MS", "flight_observations", "run"]
 TARGET_P99_MS = 0.1
 """The issue's target for ONNX Runtime and NumPy: p99 of one guidance step [ms]."""
 
+Caller = Callable[[np.ndarray, bool], Any]
+"""One guidance step of one vehicle: (obs (1, obs_dim), episode start) -> action."""
+
 
 def flight_observations(ctrl: Any, episodes: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """Raw observations (T, obs_dim), float64 as the graph takes them, and episode starts
@@ -45,7 +49,7 @@ def flight_observations(ctrl: Any, episodes: int = 4) -> tuple[np.ndarray, np.nd
     return np.array(out_o, np.float64), np.array(out_s)
 
 
-def _time_calls(call: Callable[[np.ndarray, bool], Any], obs: np.ndarray, starts: np.ndarray,
+def _time_calls(call: Caller, obs: np.ndarray, starts: np.ndarray,
                 repeats: int) -> np.ndarray:
     """Seconds of each call over ``repeats`` replays (after one untimed warm-up replay)."""
     times = []
@@ -58,19 +62,17 @@ def _time_calls(call: Callable[[np.ndarray, bool], Any], obs: np.ndarray, starts
     return np.array(times) * 1e-9
 
 
-def _callers(folder: Path, ctrl: Any) -> dict[str, tuple[Callable[[np.ndarray, bool], Any], Path]]:
-    """One-step functions keeping their own state, with the model file each reads."""
+def _export_callers(folder: Path, label: str = "") -> dict[str, tuple[Caller, Path]]:
+    """ONNX Runtime and NumPy one-step functions of the export in ``folder`` (state in its
+    dtype, kept between calls), with the model file each reads."""
     from hgg.learn.export.numpy_forward import load_npz, step
     from hgg.learn.export.onnx_controller import ort_session
 
     npol = load_npz(folder / "policy.npz")
     sess = ort_session(folder / "policy.onnx")
     layers, hidden = npol.state_shape
-    zero = np.zeros((layers, 1, hidden), np.float32)
+    zero = np.zeros((layers, 1, hidden), npol.dtype)
     st: dict[str, Any] = {"ort": (zero, zero), "np": (zero, zero)}
-
-    def torch_call(o: np.ndarray, s: bool) -> Any:
-        return ctrl.act(o, None, np.array([s]))
 
     def ort_call(o: np.ndarray, s: bool) -> Any:
         h, c = (zero, zero) if s else st["ort"]
@@ -84,9 +86,19 @@ def _callers(folder: Path, ctrl: Any) -> dict[str, tuple[Callable[[np.ndarray, b
         st["np"] = (h, c)
         return a
 
+    return {f"ONNX Runtime{label} (policy.onnx)": (ort_call, folder / "policy.onnx"),
+            f"NumPy{label} (policy.npz)": (np_call, folder / "policy.npz")}
+
+
+def _callers(folder: Path, ctrl: Any) -> dict[str, tuple[Caller, Path]]:
+    """Every timed one-step function: torch, then the float32 export in ``folder``, then the
+    float64 one in ``folder/float64``."""
+
+    def torch_call(o: np.ndarray, s: bool) -> Any:
+        return ctrl.act(o, None, np.array([s]))
+
     return {"torch (PolicyController.act)": (torch_call, folder / "policy.pt"),
-            "ONNX Runtime (policy.onnx)": (ort_call, folder / "policy.onnx"),
-            "NumPy (policy.npz)": (np_call, folder / "policy.npz")}
+            **_export_callers(folder), **_export_callers(folder / "float64", " float64")}
 
 
 def run(model: str | Path | None = None, repeats: int = 10) -> list[dict[str, Any]]:
@@ -106,6 +118,7 @@ def run(model: str | Path | None = None, repeats: int = 10) -> list[dict[str, An
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         export_for_flight(src, folder)
+        export_for_flight(src, folder / "float64", "float64")
         if (src / "policy.pt").is_file():
             shutil.copy(src / "policy.pt", folder / "policy.pt")
         for name, (call, path) in _callers(folder, ctrl).items():
@@ -114,7 +127,7 @@ def run(model: str | Path | None = None, repeats: int = 10) -> list[dict[str, An
             rows.append({"runtime": name, "calls": int(t.size),
                          "p50_ms": float(np.percentile(t, 50)),
                          "p99_ms": float(np.percentile(t, 99)), "max_ms": float(t.max()),
-                         "model_file": path.name,
+                         "model_file": path.relative_to(folder).as_posix(),
                          "model_bytes": path.stat().st_size if path.is_file() else None})
     return rows
 

@@ -1,8 +1,11 @@
 """The exported actor in plain NumPy: the reference for a port to C or Ada.
 
 No torch here: everything comes from ``policy.npz`` (:mod:`hgg.learn.export.weights` says
-what it holds). One guidance step is :func:`step`; each layer is one short function below,
-float32 like the trained network except the normaliser (float64, as in training).
+what it holds). One guidance step is :func:`step`; each layer is one short function below.
+The normaliser computes in float64 (as in training); every layer after it computes in the
+dtype of the file's weights: float32 like the trained network, or float64 for an
+``hgg export --dtype float64`` file. Constants are Python floats so they never widen a
+float32 computation.
 
 A port keeps ``h`` and ``c`` (each (layers, hidden) per vehicle) between guidance steps and
 sets them to zero at the start of every flight (:data:`RESET_RULE`).
@@ -16,21 +19,19 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["NumpyController", "NumpyPolicy", "RESET_RULE", "RecurrentFlight", "dense", "load_npz", "lstm_cell",
-           "normalise", "step"]
+__all__ = ["NumpyController", "NumpyPolicy", "RESET_RULE", "RecurrentFlight", "dense", "load_npz",
+           "lstm_cell", "network_dtype", "normalise", "step"]
 
 RESET_RULE = ("h and c are zero at the first guidance step of every episode (before the first "
               "call) and are carried from each call's outputs to the next call's inputs "
               "otherwise")
 """When the recurrent state starts from zero (as the trained controller does)."""
 
-F32 = np.float32
-
-
-def normalise(obs: np.ndarray, mean: np.ndarray, std: np.ndarray, clip: float) -> np.ndarray:
-    """Raw observations (N, obs_dim) [SI units] -> the network's inputs (float32)."""
+def normalise(obs: np.ndarray, mean: np.ndarray, std: np.ndarray, clip: float,
+              dtype: Any = np.float32) -> np.ndarray:
+    """Raw observations (N, obs_dim) [SI units] -> the network's inputs (in ``dtype``)."""
     z = (np.asarray(obs, np.float64) - mean) / std
-    return np.clip(z, -clip, clip).astype(F32)
+    return np.clip(z, -clip, clip).astype(dtype)
 
 
 def activation(x: np.ndarray, name: str) -> np.ndarray:
@@ -38,7 +39,7 @@ def activation(x: np.ndarray, name: str) -> np.ndarray:
     if name == "tanh":
         return np.tanh(x)
     if name == "relu":
-        return np.maximum(x, F32(0.0))
+        return np.maximum(x, 0.0)
     return x
 
 
@@ -49,7 +50,7 @@ def dense(x: np.ndarray, W: np.ndarray, b: np.ndarray, act: str) -> np.ndarray:
 
 def sigmoid(x: np.ndarray) -> np.ndarray:
     """The logistic function 1 / (1 + exp(-x))."""
-    return F32(1.0) / (F32(1.0) + np.exp(-x))
+    return 1.0 / (1.0 + np.exp(-x))
 
 
 def lstm_cell(x: np.ndarray, h: np.ndarray, c: np.ndarray, W_ih: np.ndarray, W_hh: np.ndarray,
@@ -69,6 +70,14 @@ def lstm_cell(x: np.ndarray, h: np.ndarray, c: np.ndarray, W_ih: np.ndarray, W_h
     return sigmoid(o) * np.tanh(c_new), c_new
 
 
+def network_dtype(arrays: dict[str, np.ndarray]) -> np.dtype:
+    """The dtype a network computes in: that of its first layer's weights (float32 when they
+    are missing, which :func:`load_npz` reports)."""
+    first = json.loads(str(arrays["layout"]))[0]
+    w = arrays.get(first["name"] + (".W_ih" if first["kind"] == "lstm" else ".W"))
+    return np.dtype(np.float32) if w is None else np.dtype(w.dtype)
+
+
 class NumpyPolicy:
     """The arrays of one ``policy.npz`` and the layer list that uses them."""
 
@@ -80,6 +89,8 @@ class NumpyPolicy:
         self.rate_scale = arrays["rate_scale"]
         self.obs_dim = int(self.mean.shape[0])
         lstm = [d for d in self.layers if d["kind"] == "lstm"]
+        #: the network's dtype (float32 or float64)
+        self.dtype = network_dtype(arrays)
         #: recurrent state shape per vehicle: (layers, hidden)
         self.state_shape = (len(lstm), int(lstm[0]["hidden"]) if lstm else 0)
 
@@ -91,13 +102,14 @@ def step(p: NumpyPolicy, obs: np.ndarray, h: np.ndarray, c: np.ndarray
     Args:
         p: the policy.
         obs: (N, obs_dim) raw observations [SI units, manifest order].
-        h, c: (layers, N, hidden) recurrent state (zeros at an episode's first step).
+        h, c: (layers, N, hidden) recurrent state in ``p.dtype`` (zeros at an episode's
+            first step).
 
     Returns:
         ``(action, rate_cmd, h, c)``: action (N, 2) in [-1, 1]; rate_cmd (N, 2) bank and
         angle-of-attack rate commands [rad/s]; the new state.
     """
-    x = normalise(obs, p.mean, p.std, p.clip)
+    x = normalise(obs, p.mean, p.std, p.clip, p.dtype)
     a = p.arrays
     hs: list[np.ndarray] = []
     cs: list[np.ndarray] = []
@@ -111,8 +123,8 @@ def step(p: NumpyPolicy, obs: np.ndarray, h: np.ndarray, c: np.ndarray
             cs.append(c_k)
         else:
             x = dense(x, a[f"{n}.W"], a[f"{n}.b"], layer["activation"])
-    action = np.clip(x, F32(-1.0), F32(1.0))
-    return action, action * p.rate_scale.astype(F32), np.stack(hs), np.stack(cs)
+    action = np.clip(x, -1.0, 1.0)
+    return action, action * p.rate_scale.astype(p.dtype), np.stack(hs), np.stack(cs)
 
 
 def load_npz(path: str | Path) -> NumpyPolicy:
@@ -145,21 +157,24 @@ class RecurrentFlight:
     Both export controllers (NumPy here, ONNX Runtime in
     :mod:`hgg.learn.export.onnx_controller`) keep (h, c) between guidance steps, zero it for
     rows whose episode starts, and refit it when the batch size changes; they differ only in
-    :meth:`_forward`. Subclasses set ``obs_dim`` and ``state_shape`` (layers, hidden).
+    :meth:`_forward`. Subclasses set ``obs_dim``, ``state_shape`` (layers, hidden) and, for a
+    float64 network, ``state_dtype``.
     """
 
     act_dim = 2
     obs_dim: int
     state_shape: tuple[int, int]
+    #: dtype of h and c (the network's)
+    state_dtype: np.dtype = np.dtype(np.float32)
 
     def __init__(self) -> None:
-        self._h: np.ndarray = np.zeros((0, 0, 0), F32)
+        self._h: np.ndarray = np.zeros((0, 0, 0), np.float32)
         self._c: np.ndarray = self._h
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""
         layers, hidden = self.state_shape
-        self._h = np.zeros((layers, num_envs, hidden), F32)
+        self._h = np.zeros((layers, num_envs, hidden), self.state_dtype)
         self._c = np.zeros_like(self._h)
 
     def act(self, obs: np.ndarray, env: Any, episode_start: np.ndarray) -> np.ndarray:
@@ -169,7 +184,8 @@ class RecurrentFlight:
             raise ValueError(f"expected observations of shape (N, {self.obs_dim}), got {obs.shape}")
         if self._h.ndim != 3 or self._h.shape[1] != obs.shape[0]:
             self.reset(obs.shape[0])
-        keep = (1.0 - np.asarray(episode_start, F32).reshape(1, -1, 1)).astype(F32)
+        dt = self.state_dtype
+        keep = (1.0 - np.asarray(episode_start, dt).reshape(1, -1, 1)).astype(dt)
         action, self._h, self._c = self._forward(obs, keep * self._h, keep * self._c)
         return action
 
@@ -195,6 +211,7 @@ class NumpyController(RecurrentFlight):
         self.policy = policy
         self.obs_dim = policy.obs_dim
         self.state_shape = policy.state_shape
+        self.state_dtype = policy.dtype
         self.name = name
         self.observation = dict(observation or {})
         self.path = path

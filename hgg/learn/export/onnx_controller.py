@@ -18,6 +18,9 @@ __all__ = ["ExportLoadError", "OnnxController", "load_export", "ort_session"]
 
 REQUIRED_INPUTS = ("obs", "h_in", "c_in")
 REQUIRED_OUTPUTS = ("action", "h_out", "c_out")
+STATE_TYPES: dict[str, np.dtype] = {"tensor(float)": np.dtype(np.float32),
+                                    "tensor(double)": np.dtype(np.float64)}
+"""ONNX Runtime's name of the state inputs' type -> the dtype fed (the network's)."""
 
 
 class ExportLoadError(RuntimeError):
@@ -45,7 +48,8 @@ class OnnxController(RecurrentFlight):
 
     Raises:
         ExportLoadError: not an ONNX model, or one lacking an input or output (named), or
-            with an observation input that is not (N, obs_dim).
+            with an observation input that is not (N, obs_dim), or a state that is neither
+            float32 nor float64.
     """
 
     def __init__(self, path: Path, name: str = "meta-RL (onnx)",
@@ -69,13 +73,18 @@ class OnnxController(RecurrentFlight):
         self.obs_dim = int(shape[1])
         hshape = inputs["h_in"].shape
         self.state_shape = (int(hshape[0]), int(hshape[2]))
+        htype = inputs["h_in"].type
+        if htype not in STATE_TYPES:
+            raise ExportLoadError(f"{path}: input h_in is a {htype}, not float32 or float64")
+        #: the graph's state dtype, fed as h_in and c_in (float32 or float64 exports)
+        self.state_dtype = STATE_TYPES[htype]
         self.name, self.path = name, path
         self.observation = dict(observation or {})
 
     def _forward(self, obs: np.ndarray, h: np.ndarray,
                  c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        action, h_out, c_out = self.session.run(
-            ["action", "h_out", "c_out"], {"obs": np.asarray(obs, np.float64), "h_in": h, "c_in": c})
+        feed = {"obs": np.asarray(obs, np.float64), "h_in": h, "c_in": c}
+        action, h_out, c_out = self.session.run(["action", "h_out", "c_out"], feed)
         return np.asarray(action), h_out, c_out
 
 
@@ -103,13 +112,20 @@ def export_path(kind: str, path: str | Path | None) -> Path:
     return p
 
 
-def load_export(kind: str, path: str | Path | None) -> Any:
+def load_export(kind: str, path: str | Path | None, precision: str | None = None) -> Any:
     """The controller of an export file: ``kind`` ``"onnx"`` (policy.onnx) or ``"numpy"``
     (policy.npz). The manifest beside it, when there is one, must list the file with the same
     sha256; its observation settings are those flown.
 
+    Args:
+        kind: ``"onnx"`` or ``"numpy"``.
+        path: the file, or the export folder holding it.
+        precision: ``"float32"`` or ``"float64"`` to require the file's network to compute in
+            that dtype; None flies it in whatever dtype it was written.
+
     Raises:
-        ExportLoadError: no such file, a digest mismatch, or a file that cannot be flown.
+        ExportLoadError: no such file, a digest mismatch, a file that cannot be flown, or one
+            of another precision than asked.
     """
     p = export_path(kind, path)
     try:
@@ -118,10 +134,16 @@ def load_export(kind: str, path: str | Path | None) -> Any:
         raise ExportLoadError(str(exc)) from None
     observation = (manifest or {}).get("observation", {}).get("settings", {})
     source = (manifest or {}).get("source", {}).get("name", p.parent.name)
+    ctrl: RecurrentFlight
     if kind == "onnx":
-        return OnnxController(p, f"{source} (onnx)", observation)
-    try:
-        policy = load_npz(p)
-    except ValueError as exc:
-        raise ExportLoadError(str(exc)) from None
-    return NumpyController(policy, f"{source} (numpy)", observation, p)
+        ctrl = OnnxController(p, f"{source} (onnx)", observation)
+    else:
+        try:
+            policy = load_npz(p)
+        except ValueError as exc:
+            raise ExportLoadError(str(exc)) from None
+        ctrl = NumpyController(policy, f"{source} (numpy)", observation, p)
+    if precision is not None and ctrl.state_dtype.name != precision:
+        raise ExportLoadError(f"{p}: a {ctrl.state_dtype.name} export, not {precision} (write "
+                              f"one with `hgg export --dtype {precision}`)")
+    return ctrl

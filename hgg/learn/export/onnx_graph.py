@@ -7,8 +7,9 @@ Max, Min, Cast), dense layers as Gemm plus activation, and the LSTM cell spelled
 wrong and any runtime with these basic ops runs it. The batch axis is free (``N``).
 
 Inputs: ``obs`` (N, obs_dim) float64 raw observations; ``h_in``, ``c_in`` (layers, N, hidden)
-float32. Outputs: ``action`` (N, 2) float32 in [-1, 1]; ``rate_cmd`` (N, 2) float32 [rad/s];
-``h_out``, ``c_out`` like the inputs.
+in the network's dtype. Outputs: ``action`` (N, 2) in [-1, 1]; ``rate_cmd`` (N, 2) [rad/s];
+``h_out``, ``c_out`` like the inputs; all in the network's dtype, which is that of the arrays'
+weights: float32 as trained, or float64 (``hgg export --dtype float64``).
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ import numpy as np
 import onnx
 from onnx import TensorProto, helper, numpy_helper
 
-__all__ = ["INPUTS", "IR_VERSION", "OPSET", "OUTPUTS", "build_model"]
+from hgg.learn.export.numpy_forward import network_dtype
+
+__all__ = ["INPUTS", "IR_VERSION", "OPSET", "OUTPUTS", "TENSOR_TYPES", "build_model"]
 
 OPSET = 17
 """ONNX opset of the graph (default domain)."""
@@ -28,16 +31,22 @@ IR_VERSION = 8
 """ONNX IR version written (read by ONNX Runtime 1.10 and later)."""
 INPUTS = ("obs", "h_in", "c_in")
 OUTPUTS = ("action", "rate_cmd", "h_out", "c_out")
+TENSOR_TYPES: dict[np.dtype, int] = {np.dtype(np.float32): TensorProto.FLOAT,
+                                     np.dtype(np.float64): TensorProto.DOUBLE}
+"""ONNX element type of each network dtype."""
 
 
 class _Graph:
     """Nodes and constants being collected, with unique names."""
 
-    def __init__(self) -> None:
+    def __init__(self, dtype: np.dtype) -> None:
         self.nodes: list[onnx.NodeProto] = []
         self.inits: list[onnx.TensorProto] = []
+        #: the network's dtype: that of constants given no other
+        self.dtype = dtype
 
-    def const(self, name: str, value: Any, dtype: Any = np.float32) -> str:
+    def const(self, name: str, value: Any, dtype: Any = None) -> str:
+        dtype = self.dtype if dtype is None else dtype
         self.inits.append(numpy_helper.from_array(np.asarray(value, dtype), name))
         return name
 
@@ -51,13 +60,14 @@ class _Graph:
 
 
 def _normaliser(g: _Graph, a: dict[str, np.ndarray]) -> str:
-    """clip((obs - mean) / std) in float64, then float32 (as the trained controller)."""
+    """clip((obs - mean) / std) in float64, then the network's dtype (as the trained
+    controller; in float64 the Cast is a no-op)."""
     clip = float(a["obs_clip"])
     centred = g.op("Sub", ["obs", g.const("obs_mean", a["obs_mean"], np.float64)], "centred")
     z = g.op("Div", [centred, g.const("obs_std", a["obs_std"], np.float64)], "z_raw")
     z = g.op("Max", [z, g.const("neg_clip", -clip, np.float64)], "z_low")
     z = g.op("Min", [z, g.const("pos_clip", clip, np.float64)], "z_clipped")
-    return g.op("Cast", [z], "x0", to=TensorProto.FLOAT)
+    return g.op("Cast", [z], "x0", to=TENSOR_TYPES[g.dtype])
 
 
 def _dense(g: _Graph, x: str, layer: dict[str, Any], a: dict[str, np.ndarray]) -> str:
@@ -111,7 +121,9 @@ def build_model(a: dict[str, np.ndarray], doc: str = "") -> onnx.ModelProto:
     obs_dim = int(a["obs_mean"].shape[0])
     lstm = [d for d in layers if d["kind"] == "lstm"]
     n_layers, hidden = len(lstm), int(lstm[0]["hidden"])
-    g = _Graph()
+    dtype = network_dtype(a)
+    elem = TENSOR_TYPES[dtype]
+    g = _Graph(dtype)
     x = _normaliser(g, a)
     hs: list[str] = []
     cs: list[str] = []
@@ -129,12 +141,12 @@ def build_model(a: dict[str, np.ndarray], doc: str = "") -> onnx.ModelProto:
     _stack(g, cs, "c_out")
     state: list[int | str] = [n_layers, "N", hidden]
     inputs = [helper.make_tensor_value_info("obs", TensorProto.DOUBLE, ["N", obs_dim]),
-              helper.make_tensor_value_info("h_in", TensorProto.FLOAT, state),
-              helper.make_tensor_value_info("c_in", TensorProto.FLOAT, state)]
-    outputs = [helper.make_tensor_value_info("action", TensorProto.FLOAT, ["N", 2]),
-               helper.make_tensor_value_info("rate_cmd", TensorProto.FLOAT, ["N", 2]),
-               helper.make_tensor_value_info("h_out", TensorProto.FLOAT, state),
-               helper.make_tensor_value_info("c_out", TensorProto.FLOAT, state)]
+              helper.make_tensor_value_info("h_in", elem, state),
+              helper.make_tensor_value_info("c_in", elem, state)]
+    outputs = [helper.make_tensor_value_info("action", elem, ["N", 2]),
+               helper.make_tensor_value_info("rate_cmd", elem, ["N", 2]),
+               helper.make_tensor_value_info("h_out", elem, state),
+               helper.make_tensor_value_info("c_out", elem, state)]
     graph = helper.make_graph(g.nodes, "hgg_actor", inputs, outputs, g.inits)
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)],
                               producer_name="hgg export", doc_string=doc)

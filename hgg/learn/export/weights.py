@@ -3,13 +3,15 @@
 The actor is, in order (what :meth:`PolicyController.act` computes for one step):
 
 1. the frozen observation normaliser ``z = clip((obs - mean) / std, -clip, clip)`` in float64,
-   then cast to float32 (``std = sqrt(var + epsilon)``, as ``VecNormalize``);
+   then cast to the network's dtype (``std = sqrt(var + epsilon)``, as ``VecNormalize``);
 2. the features extractor's dense layers (Table 5: 90 tanh units; none for SB3's default);
 3. the LSTM layers (PyTorch gate order i, f, g, o);
 4. the actor's dense layers after the LSTM (Table 5: 20 tanh units);
 5. the action layer (the Gaussian's mean: the deterministic action), clipped to [-1, 1].
 
-Arrays of ``policy.npz`` (float32 unless noted): ``obs_mean``, ``obs_std`` (float64,
+The network's dtype is float32 (as trained) or float64 (the trained float32 parameters cast
+exactly: a double-precision export). Arrays of ``policy.npz`` (in that dtype unless noted):
+``obs_mean``, ``obs_std`` (float64,
 (obs_dim,)), ``obs_clip`` (float64, scalar), ``rate_scale`` (float64, (2,): rad/s per unit
 action), ``layout`` (a JSON string: the list of layers), and per layer ``<name>.W`` /
 ``<name>.b`` (dense: (out, in), (out,)) or ``<name>.W_ih``, ``.W_hh``, ``.b_ih``, ``.b_hh``
@@ -26,17 +28,21 @@ from torch import nn
 
 from hgg.learn.policy_io.controller import PolicyController, PolicyLoadError
 
-__all__ = ["ACTIVATIONS", "actor_arrays"]
+__all__ = ["ACTIVATIONS", "DTYPES", "actor_arrays"]
 
 ACTIVATIONS: dict[type[nn.Module], str] = {nn.Tanh: "tanh", nn.ReLU: "relu",
                                             nn.Identity: "identity"}
 """Activation modules the export knows, by the name the layout gives them."""
 
 
-def _dense_stack(module: nn.Module, prefix: str, where: str, numbered: bool = True
-                 ) -> list[tuple[dict[str, Any], dict]]:
+DTYPES: dict[str, type[np.floating]] = {"float32": np.float32, "float64": np.float64}
+"""Network dtypes an export can be written in, by name (``hgg export --dtype``)."""
+
+
+def _dense_stack(module: nn.Module, prefix: str, where: str, dtype: type[np.floating],
+                 numbered: bool = True) -> list[tuple[dict[str, Any], dict]]:
     """Dense layers of a Sequential-like module (Linear, activation, Flatten leaves in order),
-    named ``<prefix><k>`` (``numbered``) or ``<prefix>``.
+    named ``<prefix><k>`` (``numbered``) or ``<prefix>``, their arrays in ``dtype``.
 
     Returns:
         ``[(layer description, arrays), ...]``; an activation attaches to the Linear before it.
@@ -50,9 +56,9 @@ def _dense_stack(module: nn.Module, prefix: str, where: str, numbered: bool = Tr
             continue  # observations are already flat vectors
         if isinstance(leaf, nn.Linear):
             name = f"{prefix}{len(layers)}" if numbered else prefix
-            arrays = {f"{name}.W": leaf.weight.detach().numpy().astype(np.float32),
+            arrays = {f"{name}.W": leaf.weight.detach().numpy().astype(dtype),
                       f"{name}.b": (leaf.bias.detach().numpy() if leaf.bias is not None
-                                    else np.zeros(leaf.out_features)).astype(np.float32)}
+                                    else np.zeros(leaf.out_features)).astype(dtype)}
             layers.append(({"kind": "dense", "name": name, "activation": "identity"}, arrays))
         elif type(leaf) in ACTIVATIONS and layers:
             layers[-1][0]["activation"] = ACTIVATIONS[type(leaf)]
@@ -62,8 +68,9 @@ def _dense_stack(module: nn.Module, prefix: str, where: str, numbered: bool = Tr
     return layers
 
 
-def _lstm_layers(lstm: nn.Module, where: str) -> list[tuple[dict[str, Any], dict]]:
-    """The layers of the actor's ``nn.LSTM`` (one entry per stacked layer)."""
+def _lstm_layers(lstm: nn.Module, where: str, dtype: type[np.floating]
+                 ) -> list[tuple[dict[str, Any], dict]]:
+    """The layers of the actor's ``nn.LSTM`` (one entry per stacked layer), arrays in ``dtype``."""
     if not isinstance(lstm, nn.LSTM):
         raise PolicyLoadError(f"{where}: the actor's recurrent layer is a "
                               f"{type(lstm).__name__}; the export takes an LSTM")
@@ -73,7 +80,7 @@ def _lstm_layers(lstm: nn.Module, where: str) -> list[tuple[dict[str, Any], dict
     out = []
     for k in range(lstm.num_layers):
         name = f"lstm{k}"
-        arrays = {f"{name}.{key}": getattr(lstm, f"{attr}_l{k}").detach().numpy().astype(np.float32)
+        arrays = {f"{name}.{key}": getattr(lstm, f"{attr}_l{k}").detach().numpy().astype(dtype)
                   for key, attr in (("W_ih", "weight_ih"), ("W_hh", "weight_hh"),
                                     ("b_ih", "bias_ih"), ("b_hh", "bias_hh"))}
         out.append(({"kind": "lstm", "name": name, "hidden": int(lstm.hidden_size)}, arrays))
@@ -93,27 +100,29 @@ def _normaliser(ctrl: PolicyController) -> dict[str, np.ndarray]:
 
 
 def actor_arrays(ctrl: PolicyController, rate_scale: np.ndarray,
-                 where: str = "policy") -> dict[str, np.ndarray]:
+                 where: str = "policy", dtype: str = "float32") -> dict[str, np.ndarray]:
     """Every array of ``policy.npz`` for a loaded policy.
 
     Args:
         ctrl: the loaded policy (:func:`hgg.learn.policy_io.load_policy`).
         rate_scale: (2,) rate command per unit action [rad/s]: bank, angle of attack.
         where: the model's name, for messages.
+        dtype: the network's dtype, a key of :data:`DTYPES`.
 
     Raises:
         PolicyLoadError: a network the export cannot represent (squashed or state-dependent
             actions, a GRU, unknown layers).
     """
+    np_dtype = DTYPES[dtype]
     policy = ctrl.policy
     if getattr(policy, "squash_output", False) or getattr(policy, "use_sde", False):
         raise PolicyLoadError(f"{where}: squashed or gSDE actions are not exported")
     if not hasattr(policy, "action_net") or not hasattr(policy, "lstm_actor"):
         raise PolicyLoadError(f"{where}: not a recurrent actor-critic policy")
-    layers = (_dense_stack(policy.pi_features_extractor, "feat", where)
-              + _lstm_layers(policy.lstm_actor, where)
-              + _dense_stack(policy.mlp_extractor.policy_net, "pi", where))
-    action = _dense_stack(policy.action_net, "action", where, numbered=False)
+    layers = (_dense_stack(policy.pi_features_extractor, "feat", where, np_dtype)
+              + _lstm_layers(policy.lstm_actor, where, np_dtype)
+              + _dense_stack(policy.mlp_extractor.policy_net, "pi", where, np_dtype))
+    action = _dense_stack(policy.action_net, "action", where, np_dtype, numbered=False)
     if len(action) != 1:
         raise PolicyLoadError(f"{where}: the action head is not one Linear layer")
     layers += action

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -17,8 +18,12 @@ from hgg.model.params import (
     observation_size_of,
 )
 
-__all__ = ["PolicyController", "PolicyLoadError", "check_observation", "controller_for_model",
-           "training_observation"]
+__all__ = ["PRECISIONS", "PolicyController", "PolicyLoadError", "check_observation",
+           "controller_for_model", "training_observation"]
+
+PRECISIONS: dict[str, th.dtype] = {"float32": th.float32, "float64": th.float64}
+"""Floating-point precisions a policy can fly in (:meth:`PolicyController.with_precision`):
+float32 is how it was trained; float64 is the reference for a double-precision export."""
 
 
 class PolicyLoadError(RuntimeError):
@@ -69,20 +74,45 @@ class PolicyController:
         #: the model file flown when the path given named a folder holding several (an
         #: rl_zoo3 run), so that provenance records that file; else None
         self.path: Path | None = None
+        #: the network's floating-point precision (a key of PRECISIONS)
+        self.precision = "float32"
+
+    def with_precision(self, precision: str) -> PolicyController:
+        """This policy flown in ``precision``: ``self`` for its own, else a copy whose network
+        parameters are cast (the normaliser, recurrent state and every layer then compute in
+        that precision; the policy this controller holds is not changed).
+
+        Raises:
+            ValueError: an unknown precision.
+            PolicyLoadError: a policy that only its float32 path can fly (squashed or gSDE
+                actions, a non-Gaussian action distribution, a non-Box observation space).
+        """
+        if precision not in PRECISIONS:
+            raise ValueError(f"unknown precision {precision!r}; use {', '.join(PRECISIONS)}")
+        if precision == self.precision:
+            return self
+        if precision != "float32":
+            _check_plain_gaussian(self.policy, self.name)
+        twin = copy.copy(self)
+        twin.policy = copy.deepcopy(self.policy).to(PRECISIONS[precision])
+        twin.precision = precision
+        twin._state, twin._n = None, 0
+        return twin
 
     def reset(self, num_envs: int) -> None:
         """Zero the recurrent state of ``num_envs`` new episodes."""
         shape = self.policy.lstm_hidden_state_shape
-        zeros = th.zeros((shape[0], num_envs, shape[2]), dtype=th.float32)
+        zeros = th.zeros((shape[0], num_envs, shape[2]), dtype=PRECISIONS[self.precision])
         self._state = (zeros, zeros.clone())
         self._n = num_envs
 
     def normalise(self, obs: np.ndarray) -> np.ndarray:
-        """Observations as the network saw them in training (float32)."""
+        """Observations as the network saw them in training (float32; float64 in float64)."""
+        dtype = np.float64 if self.precision == "float64" else np.float32
         if self.obs_mean is None or self.obs_std is None:
-            return np.asarray(obs, dtype=np.float32)
+            return np.asarray(obs, dtype=dtype)
         z = (np.asarray(obs, dtype=np.float64) - self.obs_mean) / self.obs_std
-        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(dtype)
 
     def act(
         self, obs: np.ndarray, env: GlideVecEnv | None, episode_start: np.ndarray
@@ -97,9 +127,38 @@ class PolicyController:
         x = th.as_tensor(self.normalise(obs))
         starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(-1))
         with th.no_grad():
-            dist, self._state = self.policy.get_distribution(x, self._state, starts)
-            actions = dist.get_actions(deterministic=True)
+            actions = self._deterministic_action(x, starts)
         return np.clip(actions.numpy(), -1.0, 1.0)
+
+    def _deterministic_action(self, x: th.Tensor, starts: th.Tensor) -> th.Tensor:
+        """The actor's deterministic action (N, 2), carrying ``self._state``."""
+        p = self.policy
+        if self.precision == "float32":
+            dist, self._state = p.get_distribution(x, self._state, starts)
+            return dist.get_actions(deterministic=True)
+        # SB3's get_distribution casts observations to float32 (preprocess_obs), so another
+        # precision calls the same modules in the same order without that cast; the
+        # deterministic action of an unsquashed Gaussian is its mean, action_net's output
+        assert self._state is not None
+        features = p.pi_features_extractor(x)
+        latent, self._state = p._process_sequence(features, self._state, starts, p.lstm_actor)
+        return p.action_net(p.mlp_extractor.forward_actor(latent))
+
+
+def _check_plain_gaussian(policy: Any, where: str) -> None:
+    """Refuse a policy whose deterministic action is not action_net's output on a flat Box.
+
+    Raises:
+        PolicyLoadError: squashed or gSDE actions, another distribution, a non-Box space.
+    """
+    from gymnasium import spaces
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+    if (getattr(policy, "squash_output", False) or getattr(policy, "use_sde", False)
+            or not isinstance(getattr(policy, "action_dist", None), DiagGaussianDistribution)
+            or not isinstance(getattr(policy, "observation_space", None), spaces.Box)):
+        raise PolicyLoadError(f"{where}: only an unsquashed Gaussian policy on a flat Box "
+                              "observation flies in float64")
 
 
 def check_observation(obs: Any, where: Any) -> dict[str, Any]:
