@@ -57,7 +57,10 @@ class ControllerSpec:
 
     def build(self) -> Any:
         """Build the controller (imports its module on demand)."""
-        return build_controller(self.kind, self.path, self.precision)
+        # the precision only when one is set, so that a two-argument stand-in for
+        # build_controller (a test's, a caller's) still builds every other spec
+        extra = {} if self.precision is None else {"precision": self.precision}
+        return build_controller(self.kind, self.path, **extra)
 
 
 def build_controller(kind: str = "policy", path: str | None = None,
