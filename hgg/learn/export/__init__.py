@@ -4,6 +4,8 @@ The export is three files in one folder: ``policy.onnx`` (the whole actor as one
 normaliser and action scaling included, the LSTM state as explicit inputs and outputs),
 ``policy.npz`` (the same numbers, for :mod:`~hgg.learn.export.numpy_forward`) and
 ``manifest.json`` (what the inputs and outputs mean, the state-reset rule, sha256 digests).
+The network is float32 as trained, or float64 (``hgg export --dtype float64``: the same
+parameters cast exactly, the reference being torch flown in float64).
 
 Modules:
 
