@@ -12,6 +12,8 @@ import yaml
 from callbacks.evaluation import DeterministicEvalCallback, meets_bar, selection_key
 from hgg.experiments.study import STUDY_COLUMNS, parse_seeds, render_page
 from hgg.model.scenarios import (
+    ROUTE_SCENARIOS,
+    ROUTE_VALIDATION_SCENARIOS,
     SCENARIOS,
     TEST_SCENARIOS,
     VALIDATION_SCENARIOS,
@@ -48,7 +50,10 @@ def test_validation_conditions_are_not_table6_rows_and_keep_the_seed_blocks() ->
     assert names.index("SN=1-E") == 15
     assert names[16:20] == list(VALIDATION_SCENARIOS[:4])
     # the wide-range training scenario came next, and round 26's condition after it
-    assert names[20:] == ["Train-Range6000-9500", "Val-Range6750-PV7"]
+    assert names[20:22] == ["Train-Range6000-9500", "Val-Range6750-PV7"]
+    # then the route scenarios (issue 22): test rows, their validation conditions, training
+    assert names[22:] == [*ROUTE_SCENARIOS, *ROUTE_VALIDATION_SCENARIOS, "Train-Routes"]
+    assert not set(ROUTE_VALIDATION_SCENARIOS) & set(ROUTE_SCENARIOS)
     assert VALIDATION_SCENARIOS[4:] == ("Val-Range6750-PV7",)
     assert get_scenario("Val-Range6750").mission.range_m == 6750.0e3
     both = get_scenario("Val-Range6750-PV7")
