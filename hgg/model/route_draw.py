@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from hgg.core.aerodynamics import coefficients
 from hgg.core.geometry import haversine, unit_vector
 from hgg.core.routes import RouteError, check_route, route_guidance
 from hgg.core.zones import NoFlyZone, check_zones, plan_route
@@ -71,10 +72,9 @@ def glide_bound_m(s: Scenario) -> float:
     p[kn.P_MASS], p[kn.P_AREA] = ep.mass_kg, ep.area_m2
     p[kn.P_CL_SCALE] = p[kn.P_CD_SCALE] = p[kn.P_RHO_SCALE] = 1.0
     v = s.vehicle
-    aoa = np.linspace(v.aoa_limits_deg[0], v.aoa_limits_deg[1], 4001)
-    cl = v.lift_coeffs[0] + v.lift_coeffs[1] * aoa + v.lift_coeffs[2] * aoa * aoa
-    cd = v.drag_coeffs[0] + v.drag_coeffs[1] * cl + v.drag_coeffs[2] * cl * cl
-    best = math.radians(float(aoa[int(np.argmax(cl / cd))]))
+    aoa = np.radians(np.linspace(v.aoa_limits_deg[0], v.aoa_limits_deg[1], 4001))
+    cl, cd = coefficients(aoa, *v.lift_coeffs, *v.drag_coeffs)  # Eqs. 6-7
+    best = float(aoa[int(np.argmax(cl / cd))])
     x = np.zeros(kn.NX)
     x[:8] = ep.state0
     x[kn.S_PHI], x[kn.S_PSI] = 0.0, 0.0
