@@ -42,6 +42,8 @@ Waypoint longitudes and latitudes are 1-D arrays, possibly empty.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from hgg.core._jit import jit
@@ -332,6 +334,13 @@ def next_waypoint(lon, lat, gates, first):  # type: ignore[no-untyped-def]
     while k < gates.shape[0] and gates[k, 0] * x + gates[k, 1] * y + gates[k, 2] * z >= 0.0:
         k += 1
     return k
+
+
+def waypoint_arrays(waypoints: Sequence[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """Longitudes and latitudes [rad] of ((lon, lat), ...) waypoints as float arrays (empty
+    arrays for none), the form the compiled route functions take."""
+    return (np.array([w[0] for w in waypoints], dtype=float),
+            np.array([w[1] for w in waypoints], dtype=float))
 
 
 def drop_passed(lon: float, lat: float, wlon: np.ndarray, wlat: np.ndarray,

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgg.core.geometry import reference_heading, target_longitude
-from hgg.core.routes import route_heading
+from hgg.core.routes import route_heading, waypoint_arrays
 from hgg.core.zones import NoFlyZone
 from hgg.model.kernel import max_guidance_steps
 from hgg.model.params import ParameterError, Scenario, observation_size
@@ -156,8 +156,7 @@ def _with_route(rng: np.random.Generator | None, s: Scenario, ep: Episode) -> Ep
     # The flight starts along its route: the initial heading error of Table 1 is taken about
     # the route's reference heading instead of the great circle's.
     herr = ep.state0[5] - float(reference_heading(lon, lat, ep.target_lon, ep.target_lat))
-    wlon = np.array([w[0] for w in wps])
-    wlat = np.array([w[1] for w in wps])
+    wlon, wlat = waypoint_arrays(wps)
     psi = float(route_heading(lon, lat, wlon, wlat, ep.target_lon, ep.target_lat)) + herr
     state0 = ep.state0[:5] + (psi,) + ep.state0[6:]
     return ep.replace(waypoints=wps, zones=zones, state0=state0)

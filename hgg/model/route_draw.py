@@ -28,7 +28,7 @@ import numpy as np
 
 from hgg.core.aerodynamics import coefficients
 from hgg.core.geometry import haversine, unit_vector
-from hgg.core.routes import RouteError, check_route, route_guidance
+from hgg.core.routes import RouteError, check_route, route_guidance, waypoint_arrays
 from hgg.core.zones import NoFlyZone, check_zones, plan_route
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
@@ -182,8 +182,7 @@ def episode_route(s: Scenario, start: tuple[float, float], target: tuple[float, 
     if len(wps) > kn.MAX_WP or len(zones) > kn.MAX_ZONES:
         raise RouteError(f"route: {len(wps)} waypoints and {len(zones)} zones; at most "
                          f"{kn.MAX_WP} and {kn.MAX_ZONES} fit an episode")
-    wlon_a = np.array([w[0] for w in wps], dtype=float)
-    wlat_a = np.array([w[1] for w in wps], dtype=float)
+    wlon_a, wlat_a = waypoint_arrays(wps)
     check_route(*start, wlon_a, wlat_a, *target)
     if wps:
         length = float(route_guidance(*start, wlon_a, wlat_a, *target, re)[1])

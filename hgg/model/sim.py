@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from hgg.core.routes import waypoint_gates
+from hgg.core.routes import waypoint_arrays, waypoint_gates
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario, observation_size
 from hgg.model.randomisation import Episode
@@ -110,8 +110,7 @@ class BatchSim:
         p[kn.P_NWP], p[kn.P_NZONE] = nw, nz
         p[kn.P_WP0:] = 0.0
         if nw:
-            wlon = np.array([w[0] for w in ep.waypoints])
-            wlat = np.array([w[1] for w in ep.waypoints])
+            wlon, wlat = waypoint_arrays(ep.waypoints)
             x0 = ep.state0
             gates = waypoint_gates(x0[kn.S_THETA], x0[kn.S_PHI], wlon, wlat, ep.target_lon,
                                    ep.target_lat)
