@@ -17,11 +17,12 @@ import numpy as np
 
 from hgg.envs.vec import GlideVecEnv
 from hgg.evaluation.seeds import episode_seed
+from hgg.model.kernel_layout import MAX_WP
 from hgg.model.params import Scenario
 from hgg.model.scenarios import scenario_for
 
-__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "ROUTE_COLUMNS", "columns_for", "EvalVecEnv", "fly_episodes", "fly_first_episodes",
-           "run_chunk", "single_threaded_torch"]
+__all__ = ["DEFAULT_CHUNK", "EPISODE_COLUMNS", "ROUTE_COLUMNS", "EvalVecEnv", "columns_for",
+           "fly_episodes", "fly_first_episodes", "run_chunk", "single_threaded_torch"]
 
 DEFAULT_CHUNK = 1000
 """Episodes per batched env; part of what fixes the results (see :mod:`hgg.evaluation`)."""
@@ -48,8 +49,8 @@ squares, from which :mod:`hgg.results.tables` pools Table 8's all-time-steps sta
 """
 
 
-MAX_WAYPOINT_COLUMNS = 6
-"""Waypoints with a cross-track column in ``episodes.csv`` (the kernel's most)."""
+MAX_WAYPOINT_COLUMNS = MAX_WP
+"""Waypoints with a cross-track column in ``episodes.csv``: as many as an episode can carry."""
 
 ROUTE_COLUMNS: tuple[str, ...] = (
     "waypoints", "waypoints_passed",
