@@ -189,26 +189,24 @@ def _routes_section(results: Path, page: Path) -> list[str]:
     L += [table.read_text().rstrip(), ""]
     fig = routes / "ground_tracks.png"
     if fig.exists():
-        fig_out = page.parent / "figures"
-        fig_out.mkdir(parents=True, exist_ok=True)
-        with atomic_path(fig_out / fig.name) as tmp:
-            shutil.copyfile(fig, tmp)
         cap = "Ground tracks of episode 0 of each route row: waypoints (diamonds), zones (red)"
-        L += [f"![{cap}](figures/{fig.name})", "", f"*{cap}*", ""]
+        L += [_shown_figure(fig, page, cap)]
     return L
+
+
+def _shown_figure(src: Path, page: Path, caption: str) -> str:
+    """Copy a figure's PNG into ``figures/`` beside the page; its Markdown, with the caption."""
+    fig_out = page.parent / "figures"
+    fig_out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(fig_out / src.name) as tmp:
+        shutil.copyfile(src, tmp)
+    return f"![{caption}](figures/{src.name})\n\n*{caption}*\n"
 
 
 def _figure_lines(figs: Path, page: Path) -> list[str]:
     """Copy the figures' PNGs into ``figures/`` beside the page and show them with captions."""
-    shown = []
-    fig_out = page.parent / "figures"
-    for stem, caption in FIGURE_CAPTIONS:
-        src = figs / f"{stem}.png"
-        if src.exists():
-            fig_out.mkdir(parents=True, exist_ok=True)
-            with atomic_path(fig_out / src.name) as tmp:
-                shutil.copyfile(src, tmp)
-            shown.append(f"![{caption}](figures/{src.name})\n\n*{caption}*\n")
+    shown = [_shown_figure(figs / f"{stem}.png", page, caption)
+             for stem, caption in FIGURE_CAPTIONS if (figs / f"{stem}.png").exists()]
     return ["## Figures", ""] + (shown or ["No figures yet (`make figures`).", ""])
 
 
