@@ -185,7 +185,7 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     """eval-all with stand-ins for the policy and the LQR: results, tables, figures, page."""
     built = []
 
-    def fake_build(kind="policy", path=None):
+    def fake_build(kind="policy", path=None, precision=None):
         built.append(kind)
         c = PropController()
         c.name = f"{kind}-standin"

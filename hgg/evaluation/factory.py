@@ -57,10 +57,7 @@ class ControllerSpec:
 
     def build(self) -> Any:
         """Build the controller (imports its module on demand)."""
-        # the precision only when one is set, so that a two-argument stand-in for
-        # build_controller (a test's, a caller's) still builds every other spec
-        extra = {} if self.precision is None else {"precision": self.precision}
-        return build_controller(self.kind, self.path, **extra)
+        return build_controller(self.kind, self.path, self.precision)
 
 
 def build_controller(kind: str = "policy", path: str | None = None,
