@@ -24,10 +24,9 @@ from typing import Any, NamedTuple
 
 from hgg.common.provenance import provenance
 from hgg.common.results_folder import ResultsFolder
-from hgg.common.shipped import route_policy
-from hgg.evaluation.factory import ControllerSpec, build_checked
+from hgg.evaluation.factory import ControllerSpec
 from hgg.evaluation.writers import evaluate_to_dir
-from hgg.experiments.routes import RouteFlown, fly_routes
+from hgg.experiments.routes import fly_routes, route_controllers
 from hgg.model.scenarios import LQR_SCENARIOS, TEST_SCENARIOS
 
 __all__ = ["Flown", "POLICY_SCENARIOS", "evaluate_all"]
@@ -42,17 +41,6 @@ class Flown(NamedTuple):
 
     controller: Any
     spec: ControllerSpec
-
-
-def _route_controllers(policy: Flown, episodes: int) -> list[RouteFlown]:
-    """The paper policy and, once one is shipped, the route policy (which flies Table 7's
-    rows too)."""
-    flown = [RouteFlown("paper policy", policy.controller, policy.spec, episodes)]
-    routed = route_policy()
-    if routed is not None:
-        spec = ControllerSpec("policy", str(routed))
-        flown.append(RouteFlown("route policy", build_checked(spec), spec, episodes, table7=True))
-    return flown
 
 
 def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
@@ -93,8 +81,8 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                             seed, folder.path / "npc", trajectory=None, label="npc",
                             staged=False, **engine)
         if routes:
-            fly_routes(folder.path / "routes", _route_controllers(policy, episodes), seed,
-                       **engine)
+            fly_routes(folder.path / "routes",
+                       route_controllers(policy.controller, policy.spec, episodes), seed, **engine)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
         folder.commit(provenance(label="eval-all", episodes_per_scenario=episodes,

@@ -22,6 +22,7 @@ import pandas as pd
 
 from hgg.common.atomic import atomic_write_json
 from hgg.common.provenance import provenance
+from hgg.common.shipped import route_policy
 from hgg.evaluation.factory import ControllerSpec, build_checked
 from hgg.evaluation.trajectory import record_trajectory
 from hgg.evaluation.writers import evaluate_to_dir
@@ -29,7 +30,7 @@ from hgg.model.scenarios import ROUTE_SCENARIOS, TEST_SCENARIOS
 from hgg.results.route_figure import ground_tracks
 from hgg.results.routes import route_markdown, route_table
 
-__all__ = ["RouteFlown", "fly_routes", "main"]
+__all__ = ["RouteFlown", "fly_routes", "main", "route_controllers"]
 
 
 class RouteFlown(NamedTuple):
@@ -83,10 +84,19 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
     return table
 
 
+def route_controllers(paper: Any, paper_spec: ControllerSpec, episodes: int) -> list[RouteFlown]:
+    """The paper policy (built already) and, once one is shipped, the route policy, which
+    flies Table 7's rows too; ``episodes`` per scenario each."""
+    flown = [RouteFlown("paper policy", paper, paper_spec, episodes)]
+    routed = route_policy()
+    if routed is not None:
+        flown.append(RouteFlown("route policy", *_built("policy", str(routed)), episodes,
+                                table7=True))
+    return flown
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Fly the paper policy, the route policy (when shipped) and the NPC on the route rows."""
-    from hgg.common.shipped import route_policy
-
     ap = argparse.ArgumentParser(prog="python -m hgg.experiments.routes", description=__doc__)
     ap.add_argument("--out", default="results/routes")
     ap.add_argument("--episodes", type=int, default=2000, help="episodes per scenario (policies)")
@@ -94,11 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    flown = [RouteFlown("paper policy", *_built("policy", None), args.episodes)]
-    routed = route_policy()
-    if routed is not None:
-        flown.append(RouteFlown("route policy", *_built("policy", str(routed)), args.episodes,
-                                table7=True))
+    flown = route_controllers(*_built("policy", None), args.episodes)
     if args.npc_episodes > 0:
         flown.append(RouteFlown("NPC", *_built("npc", None), args.npc_episodes))
     table = fly_routes(args.out, flown, args.seed, workers=args.workers, progress=False)
