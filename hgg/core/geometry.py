@@ -170,3 +170,16 @@ def target_longitude(lon0, lat0, tlat, distance, radius):  # type: ignore[no-unt
     c = distance / radius
     cosd = (np.cos(c) - np.sin(lat0) * np.sin(tlat)) / (np.cos(lat0) * np.cos(tlat))
     return lon0 + np.arccos(cosd)
+
+
+def destination(lon, lat, heading, arc):  # type: ignore[no-untyped-def]
+    """The point an arc ``arc`` [rad] from (lon, lat) along the great circle leaving it on
+    ``heading`` (0 = east, pi/2 = north) [rad]: (lon, lat) [rad].
+
+    Plain NumPy, not compiled, for set-up code and the baselines (scalars or arrays).
+    """
+    sn, cn = np.sin(heading), np.cos(heading)  # north and east components of the direction
+    lat2 = np.arcsin(np.sin(lat) * np.cos(arc) + np.cos(lat) * np.sin(arc) * sn)
+    lon2 = lon + np.arctan2(cn * np.sin(arc) * np.cos(lat),
+                            np.cos(arc) - np.sin(lat) * np.sin(lat2))
+    return lon2, lat2

@@ -16,17 +16,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hgg.core.geometry import destination
+
 __all__ = ["ground_tracks", "zone_outline"]
 
 
 def zone_outline(lon: float, lat: float, radius_m: float, earth_radius_m: float,
                  n: int = 181) -> tuple[np.ndarray, np.ndarray]:
     """Longitudes and latitudes [deg] of the small circle of a zone (centre [rad], radius [m])."""
-    d = radius_m / earth_radius_m
-    b = np.linspace(0.0, 2.0 * np.pi, n)
-    lat2 = np.arcsin(np.sin(lat) * np.cos(d) + np.cos(lat) * np.sin(d) * np.cos(b))
-    lon2 = lon + np.arctan2(np.sin(b) * np.sin(d) * np.cos(lat),
-                            np.cos(d) - np.sin(lat) * np.sin(lat2))
+    headings = np.linspace(0.0, 2.0 * np.pi, n)
+    lon2, lat2 = destination(lon, lat, headings, radius_m / earth_radius_m)
     return np.degrees(lon2), np.degrees(lat2)
 
 

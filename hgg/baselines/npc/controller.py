@@ -37,7 +37,7 @@ from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.filters import update_filters
 from hgg.common.errors import ModelRefusedError
 from hgg.core._jit import jit
-from hgg.core.geometry import reference_speed
+from hgg.core.geometry import destination, reference_speed
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
 
@@ -186,7 +186,7 @@ class NPCController:
         # bearing from the target to the vehicle, then walk d along it
         tlon, tlat = tgt[:, 0], tgt[:, 1]
         brg = _bearing(tlon, tlat, x[:, 1], x[:, 2])
-        lon, lat = _destination(tlon, tlat, brg, d / re)
+        lon, lat = destination(tlon, tlat, brg, d / re)
         out = x.copy()
         out[:, 0] = re + c[kn.C_HTARG] + h_err
         out[:, 1], out[:, 2] = lon, lat
@@ -405,16 +405,6 @@ def _bearing(lon: np.ndarray, lat: np.ndarray, tlon: np.ndarray, tlat: np.ndarra
     a = np.cos(tlat) * np.sin(dl)
     b = np.cos(lat) * np.sin(tlat) - np.sin(lat) * np.cos(tlat) * np.cos(dl)
     return np.arctan2(b, a)
-
-
-def _destination(lon: np.ndarray, lat: np.ndarray, brg: np.ndarray, ang: np.ndarray) -> tuple[
-        np.ndarray, np.ndarray]:
-    """Point an arc ``ang`` [rad] from (lon, lat) along heading ``brg`` (from east) [rad]."""
-    sn, cn = np.sin(brg), np.cos(brg)  # north and east components of the direction
-    lat2 = np.arcsin(np.sin(lat) * np.cos(ang) + np.cos(lat) * np.sin(ang) * sn)
-    lon2 = lon + np.arctan2(cn * np.sin(ang) * np.cos(lat),
-                            np.cos(ang) - np.sin(lat) * np.sin(lat2))
-    return lon2, lat2
 
 
 def _corridor(V: np.ndarray, pc: np.ndarray) -> np.ndarray:
