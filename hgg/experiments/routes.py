@@ -70,8 +70,7 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
             tr = record_trajectory(f.controller, name, 0, seed)
             tr.insert(0, "controller", f.label)
             tracks[name].append(tr)
-    table = route_table({k: v[v["scenario"].isin(ROUTE_SCENARIOS)] for k, v in frames.items()},
-                        list(ROUTE_SCENARIOS))
+    table = route_table(frames, list(ROUTE_SCENARIOS))  # the route rows, not Table 7's
     table.to_csv(out / "routes.csv", index=False)
     (out / "routes.md").write_text(route_markdown(table) + "\n")
     pd.concat([t for runs in tracks.values() for t in runs]).to_csv(out / "tracks.csv",
