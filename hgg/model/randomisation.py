@@ -357,7 +357,10 @@ def randomisers(s: Scenario) -> list[Randomiser]:
         out.append(sample_divert)
     if r.obs_bias > 0:  # last: a new randomiser must not move the draws of the others
         out.append(sample_sensor_bias)
-    if s.route.active and (out or s.route.lateral or s.route.zone_count):
+    # A route is drawn again when its drawn parts need the generator or the start and target
+    # move; a fixed route between fixed ends is the nominal episode's, planned once.
+    if s.route.active and (sample_initial_conditions in out or s.route.lateral
+                           or s.route.zone_count):
         out.append(sample_route)  # after the others, for the same reason
     return out
 
