@@ -162,6 +162,24 @@ def test_trajectory_is_episode_zero():
         assert np.isfinite(tr[col]).all()
 
 
+class RotationPropController(PropController):
+    """The stand-in, for a policy that also observes the Earth's rotation (12 numbers)."""
+
+    name = "prop-rotation"
+    obs_dim = 12
+    observation = {"rotation_inputs": True}
+
+
+def test_trajectory_records_rotation_inputs():
+    tr = ev.record_trajectory(RotationPropController(), "Optim", 0, seed=5)
+    for col in ev.ROTATION_OBS:
+        assert np.isfinite(tr[col]).all()
+    # the unit vector (0, cos lat, sin lat) of the Earth's rotation in the local ENU frame
+    assert tr.omega_east.abs().max() < 1e-6
+    assert np.allclose(tr.omega_north, np.cos(tr.phi), atol=1e-6)
+    assert np.allclose(tr.omega_up, np.sin(tr.phi), atol=1e-6)
+
+
 def test_cli_eval_writes_results_folder(tmp_path):
     out = tmp_path / "run"
     rc = cli_main(["eval", "--scenarios", "Optim,PV=10", "--episodes", "3", "--seed", "7",

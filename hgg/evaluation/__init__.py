@@ -60,7 +60,7 @@ _HOMES: dict[str, tuple[str, ...]] = {
     "hgg.evaluation.engine": ("evaluate",),
     "hgg.evaluation.seeds": ("EVAL_SEED_BASE", "MAX_USER_SEED", "SCENARIO_SEED_STRIDE",
                              "episode_seed"),
-    "hgg.evaluation.trajectory": ("TRAJECTORY_OBS", "record_trajectory"),
+    "hgg.evaluation.trajectory": ("ROTATION_OBS", "TRAJECTORY_OBS", "record_trajectory"),
     "hgg.evaluation.writers": ("evaluate_to_dir", "write_csv", "write_episodes"),
     "hgg.model.scenarios": ("LQR_SCENARIOS", "SCENARIOS", "TEST_SCENARIOS"),
 }

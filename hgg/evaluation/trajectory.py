@@ -14,10 +14,12 @@ from hgg.evaluation.seeds import episode_seed
 from hgg.model.params import Scenario
 from hgg.model.scenarios import scenario_for
 
-__all__ = ["TRAJECTORY_OBS", "record_trajectory"]
+__all__ = ["ROTATION_OBS", "TRAJECTORY_OBS", "record_trajectory"]
 
 TRAJECTORY_OBS = ("v_err_east", "v_err_north", "v_err_up", "range_m", "V_obs", "psi_err",
                   "h_err", "alpha_obs", "sigma_obs")
+#: Elements 9-11 of a policy that observes the Earth's rotation (``rotation_inputs``).
+ROTATION_OBS = ("omega_east", "omega_north", "omega_up")
 
 
 def record_trajectory(
@@ -38,7 +40,8 @@ def record_trajectory(
         One row per guidance step plus the terminal state: ``t`` [s], the state ``R, theta,
         phi, V, gamma, psi, alpha, sigma`` [m, rad, m/s, rad], ``target_theta,
         target_phi`` [rad], ``alt_m``, path quantities ``heating_w_m2, dyn_pressure_pa,
-        load_mps2``, the observation (:data:`TRAJECTORY_OBS`), the action taken from this
+        load_mps2``, the observation (:data:`TRAJECTORY_OBS`, and :data:`ROTATION_OBS` for a
+        policy that observes the Earth's rotation), the action taken from this
         state ``u_bank, u_aoa`` (NaN on the last row), and derived ``v_err_mps`` (norm of
         the velocity-field error), ``gamma_ref`` and ``gamma_err`` [rad]. The flown
         :class:`~hgg.model.randomisation.Episode` (with its route) is in ``attrs["episode"]``.
@@ -58,7 +61,8 @@ def record_trajectory(
         r = dict(state)
         r.update(path)
         r["alt_m"] = state["R"] - re
-        r.update({k: float(v) for k, v in zip(TRAJECTORY_OBS, o, strict=True)})
+        names = TRAJECTORY_OBS + (ROTATION_OBS if len(o) > len(TRAJECTORY_OBS) else ())
+        r.update({k: float(v) for k, v in zip(names, o, strict=True)})
         r["u_bank"] = float(act[0]) if act is not None else math.nan
         r["u_aoa"] = float(act[1]) if act is not None else math.nan
         rows.append(r)
