@@ -153,14 +153,22 @@ def spline_point(s, pts, m, q):  # type: ignore[no-untyped-def]
     h = s[i + 1] - s[i]
     a = s[i + 1] - q
     b = q - s[i]
-    out = np.empty(6)
-    for c in range(3):
-        m0, m1 = m[i, c], m[i + 1, c]
-        p0, p1 = pts[i, c], pts[i + 1, c]
-        out[c] = (m0 * a * a * a + m1 * b * b * b) / (6.0 * h) + (p0 / h - m0 * h / 6.0) * a \
-            + (p1 / h - m1 * h / 6.0) * b
-        out[3 + c] = (m1 * b * b - m0 * a * a) / (2.0 * h) + (p1 - p0) / h - (m1 - m0) * h / 6.0
-    return out[0], out[1], out[2], out[3], out[4], out[5]
+    # the three components written out: this runs tens of times per guidance step, and an
+    # output array allocated per call cost more than the arithmetic
+    x, dx = _cubic_piece(m[i, 0], m[i + 1, 0], pts[i, 0], pts[i + 1, 0], a, b, h)
+    y, dy = _cubic_piece(m[i, 1], m[i + 1, 1], pts[i, 1], pts[i + 1, 1], a, b, h)
+    z, dz = _cubic_piece(m[i, 2], m[i + 1, 2], pts[i, 2], pts[i + 1, 2], a, b, h)
+    return x, y, z, dx, dy, dz
+
+
+@jit
+def _cubic_piece(m0, m1, p0, p1, a, b, h):  # type: ignore[no-untyped-def]
+    """Value and derivative of one component of a cubic spline piece of length ``h``, at
+    distances ``a`` to its end and ``b`` from its start (moments m0, m1; values p0, p1)."""
+    value = (m0 * a * a * a + m1 * b * b * b) / (6.0 * h) + (p0 / h - m0 * h / 6.0) * a \
+        + (p1 / h - m1 * h / 6.0) * b
+    slope = (m1 * b * b - m0 * a * a) / (2.0 * h) + (p1 - p0) / h - (m1 - m0) * h / 6.0
+    return value, slope
 
 
 @jit
