@@ -35,6 +35,7 @@ from hgg.baselines.npc import corrector as co
 from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.filters import update_filters
+from hgg.baselines.npc.route import steering_targets
 from hgg.common.errors import ModelRefusedError
 from hgg.core._jit import jit
 from hgg.core.geometry import destination, reference_speed
@@ -57,14 +58,20 @@ def check_scenario(s: Scenario) -> None:
         NPCRefusedError: a tabulated reference profile (tracking mode) replaces the
             observation's guidance field, the guidance period is not a multiple of the
             integration step the filters assume, or the target energy is not below the
-            energy of the initial state (nothing to dissipate: no glide to plan), or the
-            mirror frame is on (it negates the bank command of half the episodes).
+            energy of the initial state (nothing to dissipate: no glide to plan), the
+            mirror frame is on (it negates the bank command of half the episodes), or a route
+            is flown with sensor noise (the state is rebuilt about the great circle).
     """
     if s.mission.vref_profile:
         raise NPCRefusedError(
             f"scenario {s.name!r} uses a tabulated reference profile "
             f"({s.mission.vref_profile}); the NPC plans its own trajectory and needs the "
             "plain guidance observation (Eqs. 15-18): drop the vref_profile override")
+    if s.route.active and s.randomisation.obs_noise > 0:
+        raise NPCRefusedError(
+            f"scenario {s.name!r} flies a route with sensor noise: the NPC rebuilds its state "
+            "from the noisy observation about the great circle to the target, and on a route "
+            "the observation refers to the route spline; drop the noise or the route")
     if s.simulation.mirror_frame:
         raise NPCRefusedError(
             f"scenario {s.name!r} sets mirror_frame: the NPC commands the physical bank and "
@@ -217,6 +224,7 @@ class NPCController:
         if new.size:
             self._begin(new)
         x, tgt = self.navigate(obs, env)
+        tgt = steering_targets(x, tgt, sim)  # on a route, the spline's heading and length
         t = sim.T * sim.dt_fine
         fly = self.flying
         self._filter(x, t, fly)
