@@ -233,6 +233,10 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     assert not Path(drawn[0]).exists()
     for label in ("policy", "lqr"):
         assert (out / label / "trajectory.csv").exists()
+    # beyond the paper: the route rows, flown by the paper policy and by the NPC
+    for label in ("paper policy", "NPC"):
+        routed = pd.read_csv(out / "routes" / label / "episodes.csv")
+        assert set(routed.scenario) == set(ev.ROUTE_SCENARIOS)
     prov = json.loads((out / "provenance.json").read_text())
     assert "policy/episodes.csv" in prov["files"] and "tables/table7.md" in prov["files"]
     text = page.read_text()

@@ -62,7 +62,7 @@ _HOMES: dict[str, tuple[str, ...]] = {
                              "episode_seed"),
     "hgg.evaluation.trajectory": ("ROTATION_OBS", "TRAJECTORY_OBS", "record_trajectory"),
     "hgg.evaluation.writers": ("evaluate_to_dir", "write_csv", "write_episodes"),
-    "hgg.model.scenarios": ("LQR_SCENARIOS", "SCENARIOS", "TEST_SCENARIOS"),
+    "hgg.model.scenarios": ("LQR_SCENARIOS", "ROUTE_SCENARIOS", "SCENARIOS", "TEST_SCENARIOS"),
 }
 _HOME_OF = {name: mod for mod, names in _HOMES.items() for name in names}
 

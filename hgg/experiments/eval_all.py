@@ -7,7 +7,7 @@
 3. The numerical predictor-corrector (:mod:`hgg.baselines.npc`), when given, on the same
    scenarios as the policy into ``OUT/npc`` (comparison tables: ``docs/npc.md``).
 4. Beyond the paper, the route rows (:mod:`hgg.experiments.routes`) into ``OUT/routes``: the
-   paper policy as shipped and, once shipped, the route policy.
+   paper policy as shipped, once shipped the route policy, and the NPC when given.
 5. Tables 7, 8 (10, 11) into ``OUT/tables`` and figures into ``OUT/figures``.
 
 ``OUT`` is built as a unit beside its final place (:class:`hgg.common.results_folder.ResultsFolder`),
@@ -58,7 +58,8 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
         seed: the user seed S of :mod:`hgg.evaluation`.
         logdir: learning curves for Figs. 4-5 (a CSV or a TensorBoard run), or None to
             leave those figures out.
-        routes: also fly the route rows (:mod:`hgg.experiments.routes`) into ``out/routes``.
+        routes: also fly the route rows (:mod:`hgg.experiments.routes`) into ``out/routes``
+            (the NPC too, ``npc_episodes`` each, when it is given).
         **engine: :func:`hgg.evaluation.engine.evaluate` options (workers, backend,
             progress, chunk_size, ray_address).
 
@@ -81,8 +82,10 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                             seed, folder.path / "npc", trajectory=None, label="npc",
                             staged=False, **engine)
         if routes:
-            fly_routes(folder.path / "routes",
-                       route_controllers(policy.controller, policy.spec, episodes), seed, **engine)
+            flyers = route_controllers(
+                policy.controller, policy.spec, episodes,
+                None if npc is None else (npc.controller, npc.spec), npc_episodes)
+            fly_routes(folder.path / "routes", flyers, seed, **engine)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
         folder.commit(provenance(label="eval-all", episodes_per_scenario=episodes,

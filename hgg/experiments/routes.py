@@ -83,14 +83,19 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
     return table
 
 
-def route_controllers(paper: Any, paper_spec: ControllerSpec, episodes: int) -> list[RouteFlown]:
-    """The paper policy (built already) and, once one is shipped, the route policy, which
-    flies Table 7's rows too; ``episodes`` per scenario each."""
+def route_controllers(paper: Any, paper_spec: ControllerSpec, episodes: int,
+                      npc: tuple[Any, ControllerSpec] | None = None,
+                      npc_episodes: int = 0) -> list[RouteFlown]:
+    """The controllers that fly the route rows: the paper policy (built already), the route
+    policy once one is shipped (it flies Table 7's rows too), ``episodes`` per scenario each;
+    and the NPC (built, with its spec) when given, ``npc_episodes`` per scenario."""
     flown = [RouteFlown("paper policy", paper, paper_spec, episodes)]
     routed = route_policy()
     if routed is not None:
         flown.append(RouteFlown("route policy", *_built("policy", str(routed)), episodes,
                                 table7=True))
+    if npc is not None and npc_episodes > 0:
+        flown.append(RouteFlown("NPC", *npc, npc_episodes))
     return flown
 
 
@@ -103,9 +108,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    flown = route_controllers(*_built("policy", None), args.episodes)
-    if args.npc_episodes > 0:
-        flown.append(RouteFlown("NPC", *_built("npc", None), args.npc_episodes))
+    npc = _built("npc", None) if args.npc_episodes > 0 else None
+    flown = route_controllers(*_built("policy", None), args.episodes, npc, args.npc_episodes)
     table = fly_routes(args.out, flown, args.seed, workers=args.workers, progress=False)
     print(route_markdown(table))
     return 0
