@@ -39,13 +39,18 @@ EPISODE_COLUMNS: tuple[str, ...] = (
     "episode_return", "episode_steps",
     "mass_kg", "area_m2", "lift_scale", "drag_scale", "density_scale",
     "gain_bank", "gain_aoa",
+    "bank_reversals", "bank_rate_rms_deg_s",
 )
 """Columns of ``episodes.csv``, in order. Units are in the names (W/m^2, Pa, m/s^2, m, s).
 
 ``path_count`` and the ``*_sum``/``*_sumsq`` columns are sums over the episode's guidance
 steps of the heating rate [W/m^2], dynamic pressure [Pa] and load [m/s^2] and of their
 squares, from which :mod:`hgg.results.tables` pools Table 8's all-time-steps statistics exactly.
-``gain_*`` below 1 mark a failed actuator.
+``gain_*`` below 1 mark a failed actuator. The control effort comes last (files written
+before it was added end at ``gain_aoa``, and every earlier column is unchanged):
+``bank_reversals`` counts the sign changes of the bank angle, at the ends of guidance steps,
+beyond a 1 deg dead band, and ``bank_rate_rms_deg_s`` is the RMS of the bank rate sampled
+at the end of each guidance step [deg/s] (:func:`hgg.model.kernel_route.count_effort`).
 """
 
 
@@ -55,15 +60,15 @@ MAX_WAYPOINT_COLUMNS = MAX_WP
 ROUTE_COLUMNS: tuple[str, ...] = (
     "waypoints", "waypoints_passed",
     *(f"xtrack_wp{k + 1}_m" for k in range(MAX_WAYPOINT_COLUMNS)),
-    "zones", "zone_entry", "zone_clearance_m", "bank_reversals", "bank_rate_rms_deg_s",
+    "zones", "zone_entry", "zone_clearance_m",
 )
 """Columns added to ``episodes.csv`` when a scenario flown has a route (waypoints or zones):
 the waypoints and how many were passed; the cross-track error at each waypoint's gate [m],
 positive left of the route (empty past the episode's waypoints or where one was not
 reached); the zones, whether any was entered (``zone_entry``, also counted in ``violation``),
-and the least clearance from any zone [m] (negative inside); bank reversals and the bank-rate
-RMS over guidance steps [deg/s]. Evaluations without routes keep :data:`EPISODE_COLUMNS`
-alone, so their files are as before."""
+and the least clearance from any zone [m] (negative inside). The control effort is in
+:data:`EPISODE_COLUMNS`, for every evaluation. Evaluations without routes keep
+:data:`EPISODE_COLUMNS` alone."""
 
 
 def columns_for(scenarios: Any) -> tuple[str, ...]:
@@ -141,6 +146,8 @@ def _row(info: dict[str, Any], ep: Any) -> dict[str, Any]:
         "density_scale": float(ep.density_scale),
         "gain_bank": float(ep.gain_bank),
         "gain_aoa": float(ep.gain_aoa),
+        "bank_reversals": int(info["route"]["bank_reversals"]),
+        "bank_rate_rms_deg_s": info["route"]["bank_rate_rms_deg_s"],
         **_route_row(info["route"], bool(v["zone"])),
     }
 
@@ -154,8 +161,6 @@ def _route_row(r: dict[str, Any], entered: bool) -> dict[str, Any]:
         "zones": int(r["zones"]),
         "zone_entry": entered,
         "zone_clearance_m": r["zone_clearance_m"],
-        "bank_reversals": int(r["bank_reversals"]),
-        "bank_rate_rms_deg_s": r["bank_rate_rms_deg_s"],
     }
 
 

@@ -4,7 +4,8 @@ Each accuracy table on the page leads with the paper's own columns (Tables 7 and
 |altitude error| and |speed error| with mean, sd and maximum; success and violation rates),
 then n and the success rate's 95 % interval. The other columns (the violation interval,
 CEP50/CEP90, the signed error means) go into a ``<details>`` block under the table, so that
-the table fits a browser window; the per-episode peaks of Tables 8 and 11 likewise. Every
+the table fits a browser window; the per-episode peaks of Tables 8 and 11 likewise. After the
+LQR's tables, the control effort of every controller (:mod:`hgg.results.effort`). Every
 column stays in the CSV files :mod:`hgg.results.tables` writes; only this page is arranged.
 """
 
@@ -30,6 +31,7 @@ from hgg.results.display import (
     display_frame,
     fmt_number,
 )
+from hgg.results.effort import EFFORT_MD, effort_sentence
 from hgg.results.tables import PEAK_COLUMNS, build_tables
 
 __all__ = ["PAGE_ACCURACY_COLUMNS", "FIGURE_CAPTIONS", "render_page"]
@@ -174,6 +176,23 @@ def _lqr_section(got: Mapping[str, Any]) -> list[str]:
             *_shortfall_lines(got["shortfalls_lqr"]), ""]
 
 
+def _effort_section(got: Mapping[str, Any]) -> list[str]:
+    """The control effort of every controller flown (``tables/effort``), with its reading."""
+    if "effort" not in got or got["effort"].empty:
+        return []
+    table = got["effort"]
+    # files from before the effort columns: the note alone, not a table of dashes
+    shown = [markdown(table, EFFORT_MD, ("Case", "Source")), ""] \
+        if table["reversals_mean"].notna().any() else []
+    return ["## Control effort", "",
+            "How hard each controller works the bank: bank reversals per episode (sign changes "
+            "of the bank angle beyond a 1 deg dead band, at the ends of guidance steps) with the "
+            "mean's Student-t 95 % interval and the largest count, and the bank-rate RMS over "
+            "the guidance steps, averaged over the episodes. The paper has no such table; its "
+            "Fig. 7 shows the policy's bank weaving.", "",
+            *shown, effort_sentence(table), ""]
+
+
 def _routes_section(results: Path, page: Path) -> list[str]:
     """Beyond the paper: the route table and the ground-track figure (``results/routes``)."""
     routes = results / "routes"
@@ -239,6 +258,7 @@ def render_page(results_dir: str | os.PathLike[str], page: str | os.PathLike[str
     if "table7" in got:
         L += _policy_section(got)
     L += _lqr_section(got)
+    L += _effort_section(got)
     L += _routes_section(results, page)
     L += _figure_lines(figs, page)
     return atomic_write_text(page, "\n".join(L).rstrip() + "\n")

@@ -1,5 +1,8 @@
 """The comparison tables of a results folder: Tables 7, 8, 10 and 11, ours beside the paper's.
 
+Beside them, ``tables/effort`` holds every controller's control effort (bank reversals and
+bank-rate RMS per episode, :mod:`hgg.results.effort`), which the paper does not tabulate.
+
 :func:`write_run_tables` writes one run's accuracy and constraint tables beside the paper's
 (``hgg eval``); :func:`build_tables` rebuilds every table of a saved results folder into its
 ``tables/`` folder, with the policy, the LQR and the NPC baseline side by side, and returns
@@ -26,6 +29,7 @@ from hgg.results.display import (
     display_frame,
     write_table,
 )
+from hgg.results.effort import EFFORT_MD, EFFORT_SOURCES, effort_table
 from hgg.results.episodes import read_run
 from hgg.results.summary import (
     accuracy_stats,
@@ -225,6 +229,19 @@ def _lqr_tables(lqr: pd.DataFrame, pol: pd.DataFrame | None, npc: pd.DataFrame |
     return got
 
 
+def _effort_tables(runs: Mapping[str, pd.DataFrame | None], results: Path) -> dict[str, Any]:
+    """The control-effort table of every controller flown into ``tables/effort``."""
+    frames = {EFFORT_SOURCES[k]: v for k, v in runs.items() if v is not None}
+    order: list[str] = []
+    for df in frames.values():
+        order += [s for s in scenario_order(df) if s not in order]
+    table = effort_table(frames, order)
+    write_table(table, results / "tables" / "effort", rename=EFFORT_MD,
+                index_names=("Case", "Source"),
+                caption="Control effort: bank reversals and bank-rate RMS per episode")
+    return {"effort": table}
+
+
 def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
     """Rebuild every table from ``results/policy`` and ``results/lqr`` into ``results/tables``.
 
@@ -234,8 +251,9 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
 
     Returns:
         A dict of the frames (``acc_policy``, ``con_policy``, ``acc_lqr``, ``con_lqr``,
-        comparison frames ``table7`` ... ``table11`` and ``shortfalls_policy`` /
-        ``shortfalls_lqr``) for the results page; absent results give absent keys.
+        comparison frames ``table7`` ... ``table11``, ``shortfalls_policy`` /
+        ``shortfalls_lqr`` and ``effort``, the control effort of every controller flown,
+        :mod:`hgg.results.effort`) for the results page; absent results give absent keys.
 
     Raises:
         FileNotFoundError: neither the policy's nor the LQR's episodes are there.
@@ -253,4 +271,5 @@ def build_tables(results_dir: str | os.PathLike[str]) -> dict[str, Any]:
         got.update(_policy_tables(pol, npc, results))
     if lqr is not None:
         got.update(_lqr_tables(lqr, pol, npc, results))
+    got.update(_effort_tables({"policy": pol, "lqr": lqr, "npc": npc}, results))
     return got
