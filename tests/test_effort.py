@@ -104,6 +104,9 @@ def test_effort_table_means_intervals_and_maxima_by_hand():
     assert effort.effort_sentence(t) == (
         'Mean bank reversals per episode on "B": the meta-RL policy 10.0 (bank-rate RMS '
         '5.0 deg/s) and the LQR 10.0 (bank-rate RMS 5.0 deg/s).')
+    # on a tie in controllers the sentence reads "Optim"
+    two = _frame().replace({"scenario": {"B": "Optim"}})
+    assert '"Optim": the NPC 10.0' in effort.effort_sentence(effort.effort_table({"hgg NPC": two}))
 
 
 def test_an_old_frame_without_the_columns_prints_dashes():

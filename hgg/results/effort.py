@@ -58,6 +58,11 @@ def _mean_row(values: pd.Series, stem: str) -> dict[str, float]:
     return row
 
 
+def _column(d: pd.DataFrame, name: str) -> pd.Series:
+    """Column ``name`` of ``d``; all NaN where an older file lacks it."""
+    return d[name] if name in d.columns else pd.Series(np.nan, index=d.index)
+
+
 def effort_stats(df: pd.DataFrame) -> pd.DataFrame:
     """One controller's control effort per scenario.
 
@@ -70,16 +75,11 @@ def effort_stats(df: pd.DataFrame) -> pd.DataFrame:
         ``episodes`` counts every episode of the scenario; the statistics skip empty cells.
     """
     rows = {}
-    nan = pd.Series(np.nan, index=df.index)
     for name in scenario_order(df):
         d = df[df["scenario"] == name]
-        rows[name] = {
-            **_mean_row(d["bank_reversals"] if "bank_reversals" in d else nan[d.index],
-                        "reversals"),
-            **_mean_row(d["bank_rate_rms_deg_s"] if "bank_rate_rms_deg_s" in d else nan[d.index],
-                        "bank_rate_rms"),
-            "episodes": len(d),
-        }
+        rows[name] = {**_mean_row(_column(d, "bank_reversals"), "reversals"),
+                      **_mean_row(_column(d, "bank_rate_rms_deg_s"), "bank_rate_rms"),
+                      "episodes": len(d)}
     out = pd.DataFrame.from_dict(rows, orient="index", columns=list(EFFORT_COLUMNS))
     out.index.name = "scenario"
     return out
@@ -111,9 +111,12 @@ def _case_for_sentence(table: pd.DataFrame) -> str | None:
     if counts.empty:
         return None
     cases = list(counts.index)
-    rank = {c: (_PREFERRED_CASES.index(c) if c in _PREFERRED_CASES else len(_PREFERRED_CASES),
-                i) for i, c in enumerate(cases)}
-    return str(max(cases, key=lambda c: (int(counts[c]), -rank[c][0], -rank[c][1])))
+
+    def rank(c: str) -> tuple[int, int, int]:
+        pref = _PREFERRED_CASES.index(c) if c in _PREFERRED_CASES else len(_PREFERRED_CASES)
+        return -int(counts[c]), pref, cases.index(c)
+
+    return str(min(cases, key=rank))
 
 
 def effort_sentence(table: pd.DataFrame) -> str:
