@@ -26,6 +26,7 @@ __all__ = [
     "ACC_TEX",
     "CON_MD",
     "CONSTRAINT_LABEL",
+    "INTEGER_COLUMNS",
     "fmt_number",
     "decimals_like",
     "display_frame",
@@ -74,12 +75,17 @@ CON_MD = {"mean": "μ", "sd": "σ", "max": "Max", "limit": "Limit",
 """Constraint column -> Markdown header."""
 
 
+INTEGER_COLUMNS: tuple[str, ...] = ("episodes", "steps", "reversals_max")
+"""Columns that hold counts, printed as integers."""
+
+
 def fmt_number(x: Any, col: str = "", decimals: int | None = None) -> str:
     """A number as the paper prints it: integers from 10 up, one decimal below.
 
     Args:
         x: the value (a string passes through; None or nan prints as a dash).
-        col: its column: ``*_pct`` prints two decimals, ``episodes`` and ``steps`` integers.
+        col: its column: ``*_pct`` prints two decimals, the counts of
+            :data:`INTEGER_COLUMNS` integers.
         decimals: fixed number of decimals, overriding the rule above (not for rates).
     """
     if isinstance(x, str):
@@ -88,7 +94,7 @@ def fmt_number(x: Any, col: str = "", decimals: int | None = None) -> str:
         return "–"
     if col.endswith("_pct"):
         return f"{x:.2f}"
-    if col in ("episodes", "steps"):
+    if col in INTEGER_COLUMNS:
         return f"{int(x)}"
     if decimals is not None:
         return f"{x:.{decimals}f}"
