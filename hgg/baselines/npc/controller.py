@@ -35,6 +35,7 @@ from hgg.baselines.npc import corrector as co
 from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.filters import update_filters
+from hgg.baselines.npc.navigation import NavFilter
 from hgg.common.errors import ModelRefusedError
 from hgg.core._jit import jit
 from hgg.core.geometry import destination, reference_speed
@@ -102,8 +103,11 @@ class NPCController:
         history: when ``record`` is set, one dict per call per episode 0 (for tests).
     """
 
-    def __init__(self, config: NPCConfig | None = None, name: str | None = None) -> None:
+    def __init__(self, config: NPCConfig | None = None, name: str | None = None,
+                 nav_filter: bool = True) -> None:
         self.cfg = config or NPCConfig()
+        self.nav_filter = nav_filter  # filter range, altitude and speed under sensor noise
+        self.nav: NavFilter | None = None
         self.name = name or ("NPC" if self.cfg.filters else "NPC (no filters)")
         self.call_ms: list[float] = []
         self.predictions: list[int] = []
@@ -131,6 +135,7 @@ class NPCController:
         self.flying = np.ones(n, dtype=bool)
         self.last = np.zeros((n, pr.NO))
         self.npred = np.zeros(n, dtype=np.int64)
+        self.nav = None  # built by the first noisy navigate()
         self.steps = 0
 
     def _setup(self, env: Any) -> None:
@@ -168,21 +173,51 @@ class NPCController:
                 kn.S_ALPHA]
         x[:] = X[:, cols]
         if self._noisy:
-            x = self._from_observation(np.asarray(obs, dtype=np.float64), x, tgt, P)
+            x = self._from_observation(np.asarray(obs, dtype=np.float64), x, tgt, P, t)
         return x, tgt
 
     def _from_observation(self, o: np.ndarray, x: np.ndarray, tgt: np.ndarray,
-                          P: np.ndarray) -> np.ndarray:
+                          P: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Rebuild the navigation state from the (noisy) observation of Eq. 19.
 
         The position is put on the great circle through the target and the vehicle, at the
-        observed range to go; the heading is the great-circle heading there plus the
-        observed heading error; the flight-path angle comes from the observed vertical
-        velocity error plus the reference field's vertical velocity (Eq. 17-18).
+        range to go; the heading is the great-circle heading there plus the observed heading
+        error; the flight-path angle comes from the observed vertical velocity error plus the
+        reference field's vertical velocity (Eq. 17-18). With ``nav_filter`` the range to
+        go, altitude error and speed are first filtered (:class:`NavFilter`), the rest is
+        rebuilt from the filtered values.
         """
+        d, V, h_err = o[:, 3], o[:, 4], o[:, 6]
+        if self.nav_filter:
+            c = self._c
+            if self.nav is None or self.nav.d.shape[0] != x.shape[0]:
+                self.nav = NavFilter(x.shape[0], self._scenario.randomisation.obs_noise,
+                                     c[kn.C_RE], c[kn.C_HTARG])
+            raw = self._rebuild(o, x, tgt, P, d, V, h_err)
+            d, h_err, V = self.nav.update(d, h_err, V, raw[:, 4], o[:, 5], t, tgt, raw,
+                                          self.kD, self.pc)
+            out = self._rebuild(o, x, tgt, P, d, V, h_err)
+            self.nav.remember(out)
+            return out
+        return self._rebuild(o, x, tgt, P, d, V, h_err)
+
+    def _gamma(self, o: np.ndarray, d: np.ndarray, V: np.ndarray, h_err: np.ndarray,
+               P: np.ndarray) -> np.ndarray:
+        """Flight-path angle [rad] from the observed vertical velocity error and the
+        reference field's vertical velocity at range d and altitude error h_err (Eq. 17-18)."""
+        c = self._c
+        gamma_ref = -np.arctan2(h_err, d)
+        v_ref = reference_speed(d, P[:, kn.P_VINIT], c[kn.C_VTARG], c[kn.C_VTAU])
+        v_up = o[:, 2] + v_ref * np.sin(gamma_ref)
+        return np.arcsin(np.clip(v_up / V, -1.0, 1.0))
+
+    def _rebuild(self, o: np.ndarray, x: np.ndarray, tgt: np.ndarray, P: np.ndarray,
+                 d: np.ndarray, V: np.ndarray, h_err: np.ndarray) -> np.ndarray:
+        """The navigation state (N, 8) from range to go d [m], speed V [m/s], altitude error
+        h_err [m] and the observation's other entries (see :meth:`_from_observation`)."""
         c = self._c
         re = c[kn.C_RE]
-        d, V, psi_err, h_err = o[:, 3], o[:, 4], o[:, 5], o[:, 6]
+        psi_err = o[:, 5]
         # bearing from the target to the vehicle, then walk d along it
         tlon, tlat = tgt[:, 0], tgt[:, 1]
         brg = _bearing(tlon, tlat, x[:, 1], x[:, 2])
@@ -191,10 +226,7 @@ class NPCController:
         out[:, 0] = re + c[kn.C_HTARG] + h_err
         out[:, 1], out[:, 2] = lon, lat
         out[:, 3] = V
-        gamma_ref = -np.arctan2(h_err, d)
-        v_ref = reference_speed(d, P[:, kn.P_VINIT], c[kn.C_VTARG], c[kn.C_VTAU])
-        v_up = o[:, 2] + v_ref * np.sin(gamma_ref)
-        out[:, 4] = np.arcsin(np.clip(v_up / V, -1.0, 1.0))
+        out[:, 4] = self._gamma(o, d, V, h_err, P)
         out[:, 5] = _bearing(lon, lat, tlon, tlat) + psi_err
         out[:, 6] = o[:, 8]
         out[:, 7] = o[:, 7]
@@ -350,6 +382,8 @@ class NPCController:
         self.npred[idx] = 0
         self.sign[idx] = 0.0  # set from the heading error below
         self.started[idx] = True
+        if self.nav is not None:
+            self.nav.begin(idx)
 
     _rates: np.ndarray
 
