@@ -106,8 +106,11 @@ class NavFilter:
         self.tgt[idx] = np.nan
 
     def _noise_var(self, z: np.ndarray) -> np.ndarray:
-        """Variance of one step's noise on a measured value z: eps^2 z^2 / 3, the variance of
-        U(-eps |z|, eps |z|) (the true value is within 1 +- eps of z, and z ~ true)."""
+        """Variance of one step's noise on a value near z: eps^2 z^2 / 3, the variance of
+        U(-eps |z|, eps |z|). The filters evaluate it at the prediction, not at the
+        measurement: a variance taken from the noisy value itself would weigh the
+        measurements that read low more than those that read high, a bias of the order of
+        the noise variance over the value."""
         return self.eps * self.eps * z * z / 3.0
 
     def update(self, d: np.ndarray, h: np.ndarray, V: np.ndarray, gamma: np.ndarray,
@@ -163,12 +166,12 @@ class NavFilter:
               restart: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Scalar Kalman update of a prediction (variance p) with measurement z; restarted
         channels take the measurement and its variance."""
-        r = self._noise_var(z)
+        r = self._noise_var(pred)
         restart = restart | self._gate(pred, p, z)
         self.resets += int(np.count_nonzero(restart & (self.t >= 0.0)))
         k = p / np.maximum(p + r, 1e-300)
         x = np.where(restart, z, pred + k * (z - pred))
-        return x, np.where(restart, r, (1.0 - k) * p)
+        return x, np.where(restart, self._noise_var(z), (1.0 - k) * p)
 
     def _speed(self, z: np.ndarray, dt: np.ndarray, new: np.ndarray, x: np.ndarray,
                kD: np.ndarray, pc: np.ndarray) -> None:
@@ -187,7 +190,7 @@ class NavFilter:
         pvv = vv + 2.0 * dt * vb + dt * dt * bb + Q_VDOT * dt ** 3 / 3.0
         pvb = vb + dt * bb + Q_VDOT * dt * dt / 2.0
         pbb = bb + Q_VDOT * dt
-        r = self._noise_var(z)
+        r = self._noise_var(v)
         restart = new | self._gate(v, pvv, z)
         self.resets += int(np.count_nonzero(restart & ~new))
         s = np.maximum(pvv + r, 1e-300)
@@ -195,7 +198,7 @@ class NavFilter:
         inn = z - v
         self.V = np.where(restart, z, v + kv * inn)
         self.B = np.where(restart, 0.0, self.B + kb * inn)
-        self.pv[:, 0] = np.where(restart, r, (1.0 - kv) * pvv)
+        self.pv[:, 0] = np.where(restart, self._noise_var(z), (1.0 - kv) * pvv)
         self.pv[:, 1] = np.where(restart, 0.0, (1.0 - kv) * pvb)
         self.pv[:, 2] = np.where(restart, VDOT0_SD ** 2, pbb - kb * pvb)
 
