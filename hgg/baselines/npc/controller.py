@@ -7,7 +7,8 @@ Each guidance cycle (one env step, 5 s), for every episode of the batch:
    flight time ``env.sim.T`` (what ``info["state"]`` reports). With sensor noise the state
    is rebuilt from the noisy observation the env returned (range to go, speed, heading
    error, altitude error, vertical velocity, AoA, bank; Eq. 19) and the great circle through
-   the target, so the NPC sees the same noise the policy sees.
+   the target, so the NPC sees the same noise the policy sees; range to go, altitude and
+   speed are filtered first (:class:`hgg.baselines.npc.navigation.NavFilter`).
 2. **Filters** (:mod:`hgg.baselines.npc.filters`) update the lift and drag ratio estimates from the
    change of state over the last period.
 3. **Lateral logic.** The bank sign reverses when the heading error leaves the corridor
@@ -94,6 +95,8 @@ class NPCController:
     Args:
         config: the settings (default :class:`NPCConfig()`).
         name: label in result tables.
+        nav_filter: under sensor noise, filter range to go, altitude and speed before the
+            state is rebuilt (False: from each observation alone, as before issue 23 item 3).
 
     Attributes:
         call_ms: wall time of every :meth:`act` call [ms].
@@ -190,9 +193,9 @@ class NPCController:
         d, V, h_err = o[:, 3], o[:, 4], o[:, 6]
         if self.nav_filter:
             c = self._c
-            if self.nav is None or self.nav.d.shape[0] != x.shape[0]:
-                self.nav = NavFilter(x.shape[0], self._scenario.randomisation.obs_noise,
-                                     c[kn.C_RE], c[kn.C_HTARG])
+            eps = self._scenario.randomisation.obs_noise if self._scenario else 0.0
+            if self.nav is None or self.nav.d.shape[0] != x.shape[0] or self.nav.eps != eps:
+                self.nav = NavFilter(x.shape[0], eps, c[kn.C_RE], c[kn.C_HTARG])
             raw = self._rebuild(o, x, tgt, P, d, V, h_err)
             d, h_err, V = self.nav.update(d, h_err, V, raw[:, 4], o[:, 5], t, tgt, raw,
                                           self.kD, self.pc)
