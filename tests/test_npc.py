@@ -192,6 +192,7 @@ def test_registered_as_controller_kind() -> None:
     spec = check_controller_choice("npc", None)
     assert isinstance(spec.build(), NPCController)
     assert not make_npc_controller("no-filters").cfg.filters
+    assert not make_npc_controller("no-nav-filter").nav_filter and make_npc_controller().nav_filter
     with pytest.raises(ModelRefusedError, match="NPC"):
         check_controller_choice("npc", "models/ppo_lstm_optim")
     with pytest.raises(ValueError, match="variant"):

@@ -10,6 +10,8 @@ on the target. See ``docs/npc.md``.
 * :mod:`hgg.baselines.npc.controller`: :class:`NPCController`, the Controller of ``hgg eval
   --controller npc``.
 * :mod:`hgg.baselines.npc.config`: :class:`NPCConfig`, its settings.
+* :mod:`hgg.baselines.npc.navigation`: the Kalman filters on the noisy observation.
+* :mod:`hgg.baselines.npc.route`: the steering point that makes it follow a route.
 """
 
 from __future__ import annotations
@@ -26,7 +28,9 @@ def make_npc_controller(variant: str | None = None) -> NPCController:
 
     Args:
         variant: None or ``"filters"`` (default: with the lift/drag filters),
-            ``"no-filters"`` (the ablation: the nominal model throughout).
+            ``"no-filters"`` (the ablation: the nominal model throughout),
+            ``"no-nav-filter"`` (the ablation: the state rebuilt from each noisy
+            observation as it comes, without the navigation filter).
 
     Raises:
         ValueError: an unknown variant.
@@ -35,4 +39,7 @@ def make_npc_controller(variant: str | None = None) -> NPCController:
         return NPCController(NPCConfig())
     if variant == "no-filters":
         return NPCController(NPCConfig(filters=False))
-    raise ValueError(f"unknown NPC variant {variant!r}; valid: filters, no-filters")
+    if variant == "no-nav-filter":
+        return NPCController(NPCConfig(), nav_filter=False)
+    raise ValueError(f"unknown NPC variant {variant!r}; valid: filters, no-filters, "
+                     "no-nav-filter")
