@@ -15,7 +15,8 @@ It writes into ``--out``:
   answer (continuation); ``max`` rows free the offset and maximise it on one side, also with
   limits removed (the sensitivity rows) and with the waypoint elsewhere along the route.
   A feasible answer carries its flight time, the peaks of the path quantities (fractions of
-  the limits), the speed and altitude at the waypoint and where the heading turns fastest,
+  the limits), the speed and altitude at the waypoint and where the heading turns fastest
+  on the way to it,
   and, for the nominal questions, the check of flying it open loop in hgg's simulator (the
   cross-track error at the waypoint and the miss at the target).
 * ``reach.md``: the same as a Markdown table.
@@ -29,6 +30,7 @@ Run::
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -90,7 +92,7 @@ def summarise(wn: wp.WaypointNlp, o: wp.Outcome) -> dict[str, Any]:
     path = np.asarray(P.g.map(len(r.t))(x.T)).T / P.g_sc
     kg = int(np.searchsorted(r.t, o.t_gate))
     turn = np.abs(r.xdot[:, kn.S_PSI])  # heading rate [rad/s]
-    kt = int(np.argmax(turn))
+    kt = int(np.argmax(turn[:kg + 1]))  # the fastest turn on the way to the waypoint
     row.update({
         "offset_pct": 100.0 * o.offset, "offset_km": o.offset * wn.gate.range_m / 1e3,
         "t_final_s": r.t_final, "t_gate_s": o.t_gate, "v_gate_mps": x[kg, kn.S_V],
@@ -174,9 +176,13 @@ def reach_table(nodes: int = 60, missions: Sequence[str] = ("lat0", "lat30"),
     wn = _built(main_mission, nodes, 0.5)
     rows += max_rows(main_mission, wn, SENSITIVITY, (1.0,), check)
     rows += max_rows(main_mission, wn, SENSITIVITY[:1], (-1.0,), check)
+    # The same questions with the waypoint passed after the hold. Its first guess (the
+    # great-circle reference, whose hold ends far beyond mid-route) is poor, so a pinned
+    # zero offset without the target or the path limits comes first (not a row).
     after = _built(main_mission, nodes, 0.5, wp.GATE_AFTER_HOLD)
-    for row in max_rows(main_mission, after, SENSITIVITY[:1], (1.0,), False):
-        row["case"] = "max: waypoint after the AoA hold"
+    wp.solve(after, wp.Settings(offset=0.0, terminal=False, margins=(INF, INF, INF)))
+    for row in max_rows(main_mission, after, [SENSITIVITY[0], *SENSITIVITY[-2:]], (1.0,), False):
+        row["case"] += ", waypoint after the AoA hold"
         rows.append(row)
     for frac in FRACTIONS:
         rows += max_rows(main_mission, _built(main_mission, nodes, frac), SENSITIVITY[:1],
@@ -187,18 +193,20 @@ def reach_table(nodes: int = 60, missions: Sequence[str] = ("lat0", "lat30"),
     return pd.DataFrame(rows)
 
 
+def _cell(ok: bool, v: float, fmt: str) -> str:
+    """A figure of a feasible answer, formatted; "-" for an infeasible one or a missing value."""
+    return "-" if not ok or not np.isfinite(v) else format(v, fmt)
+
+
 def reach_markdown(df: pd.DataFrame) -> str:
     """The table as Markdown: offsets in % and km, figures of feasible answers."""
     head = ("| mission | question | waypoint at | side | offset % | offset km | IPOPT | "
-            "t_f s | V at wp m/s | h at wp km | peak Qdot / q / n | fastest turn deg/s "
-            "(at V m/s, h km) | sim check: wp err km, miss km |")
-    lines = [head, "|" + "---|" * 14]
+            "t_f s | V at wp m/s | h at wp km | peak Qdot / q / n | fastest turn before wp "
+            "deg/s (at V m/s, h km) | sim check: wp err km, miss km |")
+    lines = [head, "|" + "---|" * 13]
     for r in df.itertuples(index=False):
         off = r.asked_pct if r.case == "sweep" else r.offset_pct
-        ok = bool(r.feasible)
-
-        def f(v: float, fmt: str) -> str:
-            return "-" if not ok or not np.isfinite(v) else format(v, fmt)
+        f = functools.partial(_cell, bool(r.feasible))
         chk = ("-" if not np.isfinite(r.sim_miss_km) else
                f"{r.sim_gate_err_km:+.1f}, {r.sim_miss_km:.1f}")
         off_s = "-" if not np.isfinite(off) else f"{off:.2f}"

@@ -353,7 +353,10 @@ def _trajectory(wn: WaypointNlp, xs: np.ndarray) -> tuple[Reference, float]:
     """The answer's nodes and midpoints on one time axis, physical units (junctions once)."""
     P, N = wn.P, wn.P.N
     xv = ca.vertcat(*wn.nlp.xs)
-    ts, xx, uu, ff = [], [], [], []
+    ts: list[np.ndarray] = []
+    xx: list[np.ndarray] = []
+    uu: list[np.ndarray] = []
+    ff: list[np.ndarray] = []
     t0, t_switch, t_gate = 0.0, 0.0, 0.0
     for k, p in enumerate(wn.nlp.phases):
         ev = ca.Function("ev", [xv], [p.T, p.Z, p.Zm, p.W, p.Wm, p.F, p.Fm])
