@@ -17,11 +17,20 @@ with the gate after it (:data:`GATE_AFTER_HOLD`): hold -> V = 4570 m/s, free -> 
 target. Consecutive phases are linked in all eight states.
 
 **Offset as a variable.** The offset (signed, a fraction of the range, positive left of the
-direction of travel) is a decision variable ``D``, and the objective is the control effort of
-the reference problem minus ``p * D`` with a parameter ``p``. With D's bounds pinned and p = 0
-the program asks "is this offset flyable?"; with D free and p = +-1 it finds the largest
-offset on one side. The path-limit margins, the rate margin and the AoA hold are bounds, so
+direction of travel) is a decision variable ``D``, and the objective is ``w`` times the control
+effort of the reference problem minus ``p * D``, with parameters ``p`` and ``w``. With D's
+bounds pinned, p = 0 and w = 1 the program asks "is this offset flyable?"; with D free,
+p = +-1 and w = :data:`EXTREME_EFFORT` (small: the effort only regularises the controls, it
+must not trade against the offset) it finds the largest or the smallest offset at which the
+flight can cross the gate: the window of reachable offsets. The path-limit margins, the rate margin and the AoA hold are bounds, so
 one built solver answers every question of a sweep (:class:`WaypointNlp`).
+
+**Start heading.** The mission's start heads along the great circle to the target. A route
+scenario's start does not: it heads along the route spline's tangent
+(:func:`hgg.model.randomisation.sample_route`, :func:`hgg.core.routes.route_heading`), which
+for a lateral waypoint points well off the great circle (16 deg for 10 % at mid-route,
+:func:`scenario_heading`). The start heading is therefore a bound too
+(:attr:`Settings.heading`): pinned to any value, or free (the best start for the question).
 
 The existing functions are called, never changed: the LQR's reference is built exactly as
 before.
@@ -51,10 +60,16 @@ from hgg.baselines.lqr.transcription import (
 )
 from hgg.baselines.lqr.warm_start import resample
 from hgg.core.geometry import unit_vector
+from hgg.core.routes import route_heading, waypoint_arrays
 from hgg.model import kernel as kn
+from hgg.model.route_draw import offset_point
 
-__all__ = ["GATE_IN_HOLD", "GATE_AFTER_HOLD", "Gate", "Settings", "WaypointNlp", "gate_of",
-           "Outcome", "build", "solve"]
+__all__ = ["EXTREME_EFFORT", "GATE_IN_HOLD", "GATE_AFTER_HOLD", "Gate", "Settings", "WaypointNlp", "gate_of",
+           "scenario_heading", "Outcome", "build", "solve"]
+
+EXTREME_EFFORT = 1e-4
+"""Weight of the control effort (up to a few units) against the offset (a fraction of the
+range) when the offset is maximised or minimised: the extreme is then found to ~1e-4."""
 
 GATE_IN_HOLD = ("gate", "vhold", "target")
 """Phase ends when the waypoint is passed during the AoA hold."""
@@ -98,19 +113,40 @@ def gate_of(P: Problem, frac: float) -> Gate:
     return Gate(g=g, left=left, fwd=np.cross(left, g), range_m=float(arc * P.re), re=float(P.re))
 
 
+def scenario_heading(P: Problem, frac: float, offset: float) -> float:
+    """The start heading a route scenario sets for one lateral waypoint, relative to the
+    great-circle heading to the target [rad] (positive: turned left).
+
+    The waypoint is placed as the scenarios place it (:func:`~hgg.model.route_draw.offset_point`,
+    ``offset`` a signed fraction of the initial range) and the heading is the route spline's
+    tangent at the start (:func:`~hgg.core.routes.route_heading`), as
+    :func:`hgg.model.randomisation.sample_route` sets it (Table 1's heading error at its
+    nominal zero).
+    """
+    lon, lat, ep = float(P.x0[kn.S_THETA]), float(P.x0[kn.S_PHI]), P.episode
+    arc = gate_of(P, frac).range_m
+    wlon, wlat = waypoint_arrays([offset_point(lon, lat, ep.target_lon, ep.target_lat, frac,
+                                               offset * arc, P.re)])
+    psi = float(route_heading(lon, lat, wlon, wlat, ep.target_lon, ep.target_lat))
+    return float(math.remainder(psi - P.x0[kn.S_PSI], 2.0 * math.pi))
+
+
 @dataclass(frozen=True)
 class Settings:
     """The bounds of one question put to a built program.
 
     Attributes:
         offset: the offset, a fraction of the range (signed, left positive); None: free.
-        side: with a free offset, +1 maximises it to the left, -1 to the right.
+        side: with a free offset, +1 maximises it (the farthest left), -1 minimises it (the
+            farthest right, or with a start heading turned left the nearest left).
         margins: (3,) multipliers of the heating, dynamic-pressure and load limits
             (``inf``: that limit removed).
         rate_margin: multiplier of the bank and AoA rate limits.
         hold: the AoA hold at 40 deg while V >= 4570 m/s (False: AoA free throughout).
         terminal: the terminal conditions (False: the flight need only pass the waypoint,
             which shows how much reaching the target afterwards costs).
+        heading: the start heading relative to the great-circle heading to the target [rad]
+            (positive: turned left; 0: the mission's own start); None: free within +-90 deg.
     """
 
     offset: float | None = 0.05
@@ -119,6 +155,7 @@ class Settings:
     rate_margin: float = 1.0
     hold: bool = True
     terminal: bool = True
+    heading: float | None = 0.0
 
 
 @dataclass
@@ -130,7 +167,7 @@ class WaypointNlp:
         frac: the waypoint's fraction along the great circle.
         mission, overrides: the mission's name and model overrides (for re-integration).
         nlp: the program (variables, constraints, phases). D: the offset variable.
-        solver: IPOPT on the program, objective ``effort - p * D``.
+        solver: IPOPT on the program, objective ``w * effort - p * D``.
         guess: the current first guess (updated by :func:`solve`: continuation).
         path_rows: (start, count) of each path-limit block in the constraint vector.
         hold_alpha: indices (into the variable vector) of the AoA node states and the AoA
@@ -214,7 +251,7 @@ def build(P: Problem, ref: Reference, frac: float = 0.5,
     gate = gate_of(P, frac)
     nlp = Nlp()
     D = ca.SX.sym("D")
-    pw = ca.SX.sym("p")
+    pw = ca.SX.sym("p", 2)  # (weight of D, weight of the effort)
     rows: list[tuple[int, int]] = []
     rates: list[np.ndarray] = []
     alpha_z: list[np.ndarray] = []
@@ -260,7 +297,7 @@ def build(P: Problem, ref: Reference, frac: float = 0.5,
     nlp.variable(D, np.array([-0.5]), np.array([0.5]), np.array([0.0]))
     xv, gv = ca.vertcat(*nlp.xs), ca.vertcat(*nlp.gs)
     solver = ca.nlpsol(
-        "waypoint", "ipopt", {"x": xv, "f": nlp.cost - pw * D, "g": gv, "p": pw},
+        "waypoint", "ipopt", {"x": xv, "f": pw[1] * nlp.cost - pw[0] * D, "g": gv, "p": pw},
         {"print_time": False, "error_on_fail": False,
          "ipopt": {"print_level": print_level, "max_iter": max_iter, "tol": 1e-8,
                    "mu_strategy": "adaptive", "sb": "yes"}})
@@ -283,6 +320,7 @@ class Outcome:
         ref: the trajectory as a :class:`Reference` (nodes and midpoints of the three phases
             on one time axis; ``t_switch`` the end of the hold).
         t_gate: time of the waypoint passage [s].
+        heading: the start heading at the answer, relative to the great circle's [rad].
     """
 
     status: str
@@ -293,6 +331,7 @@ class Outcome:
     max_violation: float
     ref: Reference
     t_gate: float
+    heading: float = 0.0
 
 
 def _bounds(wn: WaypointNlp, st: Settings) -> tuple[np.ndarray, ...]:
@@ -309,10 +348,16 @@ def _bounds(wn: WaypointNlp, st: Settings) -> tuple[np.ndarray, ...]:
     if not st.terminal:
         zlo, zhi = _phase_bounds(P, 1, "gate", False)  # a free phase's interior envelope
         lbx[wn.final_node], ubx[wn.final_node] = zlo[:, 1], zhi[:, 1]
+    psi0 = float(P.x0[kn.S_PSI])  # phase 0's first node comes first, state-major
+    if st.heading is None:
+        lbx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 - 0.5 * math.pi)
+        ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + 0.5 * math.pi)
+    else:
+        lbx[kn.S_PSI] = ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + st.heading)
     for start, count in wn.path_rows:  # blocks of (Qdot, q, n) per point, column-major
         ubg[start:start + count] = np.tile(np.asarray(st.margins, dtype=float), count // 3)
     if st.offset is None:
-        lbx[-1], ubx[-1] = (0.0, 0.5) if st.side > 0 else (-0.5, 0.0)
+        lbx[-1], ubx[-1] = -0.5, 0.5
     else:
         lbx[-1] = ubx[-1] = st.offset
     return lbx, ubx, lbg, ubg
@@ -334,7 +379,7 @@ def solve(wn: WaypointNlp, st: Settings, guess: np.ndarray | None = None,
     x0 = np.clip(wn.guess if guess is None else guess, lbx, ubx)
     wall0 = time.perf_counter()
     res = wn.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
-                    p=st.side if st.offset is None else 0.0)
+                    p=[st.side, EXTREME_EFFORT] if st.offset is None else [0.0, 1.0])
     wall = time.perf_counter() - wall0
     stats = wn.solver.stats()
     status = str(stats.get("return_status"))
@@ -346,7 +391,8 @@ def solve(wn: WaypointNlp, st: Settings, guess: np.ndarray | None = None,
     ref, t_gate = _trajectory(wn, xs)
     return Outcome(status=status, success=ok, offset=float(xs[-1]),
                    iterations=int(stats.get("iter_count", -1)), wall_s=wall,
-                   max_violation=viol, ref=ref, t_gate=t_gate)
+                   max_violation=viol, ref=ref, t_gate=t_gate,
+                   heading=float(ref.x[0, kn.S_PSI] - wn.P.x0[kn.S_PSI]))
 
 
 def _trajectory(wn: WaypointNlp, xs: np.ndarray) -> tuple[Reference, float]:
@@ -379,9 +425,12 @@ def _trajectory(wn: WaypointNlp, xs: np.ndarray) -> tuple[Reference, float]:
             t_switch = t0
         if wn.order[k] == "gate":
             t_gate = t0
-    ep = P.episode
-    ref = Reference(mission=wn.mission, t=np.concatenate(ts), x=np.concatenate(xx),
+    ep, x = P.episode, np.concatenate(xx)
+    # The start heading as the mission's heading error, so that the reference's scenario
+    # (:func:`~hgg.baselines.lqr.solution.reference_scenario`) starts where the answer does.
+    herr = math.degrees(float(x[0, kn.S_PSI] - P.x0[kn.S_PSI]))
+    ref = Reference(mission=wn.mission, t=np.concatenate(ts), x=x,
                     u=np.concatenate(uu), xdot=np.concatenate(ff), t_switch=t_switch,
-                    target=(float(ep.target_lon), float(ep.target_lat)), state0=P.x0,
-                    info={"overrides": dict(wn.overrides)})
+                    target=(float(ep.target_lon), float(ep.target_lat)), state0=x[0].copy(),
+                    info={"overrides": {**wn.overrides, "heading_err_init_deg": herr}})
     return ref, t_gate
