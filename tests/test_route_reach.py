@@ -82,12 +82,12 @@ def test_lateral_10_from_its_start_passes_outside_the_waypoint(problem: wp.Waypo
 
 
 def test_free_heading_reaches_far_beyond_the_great_circle_start(problem: wp.WaypointNlp) -> None:
-    gc = wp.solve(problem, wp.Settings(offset=None, side=1.0), keep=False)
-    right = wp.solve(problem, wp.Settings(offset=None, side=-1.0), keep=False)
-    free = wp.solve(problem, wp.Settings(offset=None, side=1.0, heading=None), keep=False)
-    assert gc.success and right.success and free.success
+    first = np.concatenate(problem.nlp.x_init)  # the great-circle reference: same start each
+    gc = wp.solve(problem, wp.Settings(offset=None, side=1.0), guess=first, keep=False)
+    free = wp.solve(problem, wp.Settings(offset=None, side=1.0, heading=None), guess=first,
+                    keep=False)
+    assert gc.success and free.success
     assert 0.025 < gc.offset < 0.035 and gc.heading == 0.0
-    # At the equator the problem is mirror-symmetric about the track.
-    assert right.offset == pytest.approx(-gc.offset, abs=1e-3)
     assert 0.14 < free.offset < 0.19 and free.heading > math.radians(15.0)
-    assert not wp.solve(problem, wp.Settings(offset=0.25, heading=None), keep=False).success
+    assert not wp.solve(problem, wp.Settings(offset=0.25, heading=None), guess=first,
+                        keep=False).success

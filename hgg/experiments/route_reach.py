@@ -202,9 +202,9 @@ def scenario_rows(mission: str, wn: wp.WaypointNlp, offsets: Sequence[float],
         if b is not None:
             for _ in range(7):  # the window moves with the offset: bisect on flyability
                 mid = 0.5 * (a + b)
-                a, b = (mid, b) if flyable(window(wn, start_heading("scenario", wn, mid),
+                a, b = (mid, b) if flyable(window(wn, wp.scenario_heading(wn.P, wn.frac, mid),
                                                   guesses), mid) else (a, mid)
-        o = wp.solve(wn, wp.Settings(offset=a, heading=start_heading("scenario", wn, a)),
+        o = wp.solve(wn, wp.Settings(offset=a, heading=wp.scenario_heading(wn.P, wn.frac, a)),
                      guess=guesses.get(-1.0), keep=False)
         rows.append(_row(mission, "scenario", "max: nominal", wn, o, 1.0, a, check))
     return rows
