@@ -127,7 +127,8 @@ def test_bank_reversals_are_counted_with_a_dead_band():
     assert sim.route_info(0)["bank_rate_rms_deg_s"] == pytest.approx(10.0, rel=1e-6)
 
 
-@pytest.mark.parametrize("name", ROUTE_SCENARIOS + ROUTE_VALIDATION_SCENARIOS + ("Train-Routes",))
+@pytest.mark.parametrize("name", ROUTE_SCENARIOS + ROUTE_VALIDATION_SCENARIOS
+                         + ("Train-Routes", "Train-Routes-8%"))
 def test_route_scenarios_draw_valid_routes(name):
     s = get_scenario(name)
     for seed in range(20):

@@ -52,7 +52,8 @@ def test_validation_conditions_are_not_table6_rows_and_keep_the_seed_blocks() ->
     # the wide-range training scenario came next, and round 26's condition after it
     assert names[20:22] == ["Train-Range6000-9500", "Val-Range6750-PV7"]
     # then the route scenarios (issue 22): test rows, their validation conditions, training
-    assert names[22:] == [*ROUTE_SCENARIOS, *ROUTE_VALIDATION_SCENARIOS, "Train-Routes"]
+    assert names[22:] == [*ROUTE_SCENARIOS, *ROUTE_VALIDATION_SCENARIOS[:4], "Train-Routes",
+                          "Val-Lateral-6%", "Train-Routes-8%"]
     assert not set(ROUTE_VALIDATION_SCENARIOS) & set(ROUTE_SCENARIOS)
     assert VALIDATION_SCENARIOS[4:] == ("Val-Range6750-PV7",)
     assert get_scenario("Val-Range6750").mission.range_m == 6750.0e3

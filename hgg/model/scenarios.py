@@ -67,6 +67,9 @@ Val-Global          validation: +-65 deg, 6200-9000 km
 Train-Routes        training: the Global envelope and, per episode, a great circle (1/5),
                     0-3 lateral waypoints at 1/3, 1/2, 2/3 of up to 28 % each (2/5), or 0-2
                     zones (2/5)
+Val-Lateral-6%      validation: one waypoint at 45 % of the way, 6 % off (within the
+                    reachable 9.7 %; added after the reachability study)
+Train-Routes-8%     training: Train-Routes with lateral offsets of up to 8 %
 =================== ======================================================================
 """
 
@@ -217,6 +220,15 @@ def _routes(optim: Scenario) -> dict[str, Scenario]:
                                 "lateral_offset": (0.0, 0.28), "lateral_sides": "independent",
                                 "drop_prob": 0.5, "zone_count": 2,
                                 "kind_weights": (1.0, 2.0, 2.0)},
+        # Added once the reachability study (docs/routes.md) showed that from the route's own
+        # start no flight passes a mid-route waypoint more than 9.7 % of the range off: a
+        # validation condition inside that bound, and Train-Routes with its lateral offsets
+        # kept within it (its 28 % draws were mostly unflyable, so they taught nothing)
+        "Val-Lateral-6%": {"lateral_at": (0.45,), "lateral_offset": (0.06, 0.06)},
+        "Train-Routes-8%": glob | {"lateral_at": (1.0 / 3.0, 0.5, 2.0 / 3.0),
+                                   "lateral_offset": (0.0, 0.08), "lateral_sides": "independent",
+                                   "drop_prob": 0.5, "zone_count": 2,
+                                   "kind_weights": (1.0, 2.0, 2.0)},
     }
     return {name: apply_overrides(optim, {"name": name} | spec) for name, spec in specs.items()}
 
@@ -252,9 +264,11 @@ ROUTE_SCENARIOS: tuple[str, ...] = (
 """Beyond the paper: the test rows of routes, no-fly zones and the globe (:func:`_routes`)."""
 
 ROUTE_VALIDATION_SCENARIOS: tuple[str, ...] = (
-    "Val-Lateral-18%", "Val-Lateral-2same", "Val-NFZ", "Val-Global",
+    "Val-Lateral-18%", "Val-Lateral-2same", "Val-NFZ", "Val-Global", "Val-Lateral-6%",
 )
-"""hgg's validation conditions for route policies (none is a route test row)."""
+"""hgg's validation conditions for route policies (none is a route test row). The first two
+lie beyond what the vehicle can fly through (docs/routes.md, reachability); checks choose by
+the others."""
 
 VALIDATION_SEED: int = 5_000_000
 """First env seed of validation episodes during training: above the training seeds (below
