@@ -81,6 +81,17 @@ class NPCConfig:
         dwell_s: reversal law: least time between two terminal reversals [s].
         terminal_alpha: reversal law: steer the altitude where the vehicle passes the
             target with alpha_f (:func:`hgg.baselines.npc.corrector.terminal_alpha`).
+        reuse_slope: the sigma_0 solve's first secant step is a Newton step with the slope
+            d(range to go)/d(sigma_0) of the episode's last solve, not a fixed 0.05 rad one
+            (False: the law before issue 23's item 4).
+        alpha_tol_m: alpha_f is left as it is while the predicted altitude at the target
+            energy is within this of the target altitude [m] (0: stepped every correction).
+        alpha_every: the alpha_f secant step takes its slope from a new side-solve (a second
+            sigma_0 solve at alpha_f + d_alpha) every this many corrections of an episode,
+            and reuses the last one's slope in between (1: a side-solve every correction).
+        replan_every, replan_far_s: while the predicted time to go exceeds ``replan_far_s``
+            [s], an episode is corrected only every ``replan_every``-th guidance cycle and
+            flies its planned energy profile in between (1: every cycle).
         skip_restarted: in an evaluation env (which restarts ended rows on the nominal
             episode and ignores them), do not fly the restarted rows.
         parallel: run the corrector on numba's threads.
@@ -125,6 +136,11 @@ class NPCConfig:
     xr_deadband_m: float = 50.0
     dwell_s: float = 5.0
     terminal_alpha: bool = True
+    reuse_slope: bool = True
+    alpha_tol_m: float = 50.0
+    alpha_every: int = 3
+    replan_every: int = 4
+    replan_far_s: float = 300.0
     skip_restarted: bool = True
     parallel: bool = False
 
@@ -140,6 +156,9 @@ class NPCConfig:
         if self.terminal_law not in TERMINAL_LAWS:
             raise ValueError(f"NPCConfig.terminal_law must be one of {TERMINAL_LAWS}, "
                              f"not {self.terminal_law!r}")
+        if self.alpha_every < 1 or self.replan_every < 1:
+            raise ValueError("NPCConfig.alpha_every and replan_every must be >= 1, not "
+                             f"{self.alpha_every}, {self.replan_every}")
 
     def terminal_params(self) -> np.ndarray:
         """The Newton terminal law's settings as the vector
@@ -148,6 +167,11 @@ class NPCConfig:
                          self.terminal_bank_step_deg * D2R, self.terminal_alpha_step_deg * D2R,
                          self.terminal_d_bank_deg * D2R, self.d_alpha_deg * D2R,
                          float(self.terminal_iters)])
+
+
+    def corrector_params(self) -> np.ndarray:
+        """The settings :func:`hgg.baselines.npc.corrector.correct_batch` reads as ``cprm``."""
+        return np.array([1.0 if self.reuse_slope else 0.0, self.alpha_tol_m])
 
 
 def target_energy(s: Scenario) -> float:

@@ -96,6 +96,8 @@ class NPCController:
 
     Attributes:
         call_ms: wall time of every :meth:`act` call [ms].
+        call_cpu_ms: CPU time of this process (all its threads) over every :meth:`act`
+            call [ms].
         predictions: predictions made at every call (summed over the batch).
         kL, kD: current lift and drag ratio estimates, (N,).
         last: (N, NO) the final prediction of each episode at the last call.
@@ -106,6 +108,7 @@ class NPCController:
         self.cfg = config or NPCConfig()
         self.name = name or ("NPC" if self.cfg.filters else "NPC (no filters)")
         self.call_ms: list[float] = []
+        self.call_cpu_ms: list[float] = []
         self.predictions: list[int] = []
         self.record = False
         self.history: list[dict[str, Any]] = []
@@ -131,6 +134,11 @@ class NPCController:
         self.flying = np.ones(n, dtype=bool)
         self.last = np.zeros((n, pr.NO))
         self.npred = np.zeros(n, dtype=np.int64)
+        self.slope = np.zeros(n)
+        self.dhda = np.zeros(n)
+        self.ncorr = np.zeros(n, dtype=np.int64)
+        self.since = np.zeros(n, dtype=np.int64)
+        self.t_plan = np.zeros(n)
         self.steps = 0
 
     def _setup(self, env: Any) -> None:
@@ -146,6 +154,7 @@ class NPCController:
                                          if self.cfg.cycle_in_terminal else 0.0)
             self.pc_term[pr.Q_TO_PASS] = 1.0 if self.cfg.predict_to_pass else 0.0
             self._tprm = self.cfg.terminal_params()
+            self._cprm = self.cfg.corrector_params()
             self._c = env.sim.C
             self._lag = s.actuator.lag_s
             self._period = s.simulation.guidance_period_s
@@ -203,7 +212,7 @@ class NPCController:
     # -- the guidance cycle --------------------------------------------------------------
     def act(self, obs: np.ndarray, env: Any, episode_start: np.ndarray) -> np.ndarray:
         """Rate commands (N, 2) in [-1, 1] for the batch (see the module docstring)."""
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim = env.sim
         n = sim.n
         if self._n != n:
@@ -227,6 +236,7 @@ class NPCController:
         a = self._commands(x, fly)
         self.steps += 1
         self.call_ms.append(1e3 * (time.perf_counter() - t0))
+        self.call_cpu_ms.append(1e3 * (time.process_time() - c0))
         self.predictions.append(int(npred.sum()))
         if self.record:
             self._record(t, x, tgt, psi_err, cor, npred)
@@ -272,14 +282,20 @@ class NPCController:
             The predictions made for each episode this cycle (N,) int64.
         """
         n = x.shape[0]
+        cfg = self.cfg
         hold = terminal
-        active = fly & ~hold & (not frozen)
-        full = active & self.cfg.correct_alpha
+        active = fly & ~hold & (not frozen) & self._due(t, fly)
+        full = active & cfg.correct_alpha
         npred = np.zeros(n, dtype=np.int64)
         if active.any():
-            corr = co.correct_batch_parallel if self.cfg.parallel else co.correct_batch
+            self._warm_start(x, active)
+            side = self.ncorr % cfg.alpha_every == 0
+            corr = co.correct_batch_parallel if cfg.parallel else co.correct_batch
             corr(x, tgt, self.sign, self.sigma0, self.alpha_f, self.kL, self.kD, active, full,
-                 self.pc, self.last, npred)
+                 self.pc, self.last, npred, self.slope, self.dhda, side, self._cprm)
+            self.ncorr += active
+            self.since[active] = 0
+            self.t_plan = np.where(active, t, self.t_plan)
         if terminal.any() and not frozen:
             if self.cfg.terminal_law == "newton":
                 npred += self._terminal_newton(x, tgt, terminal)
@@ -290,6 +306,30 @@ class NPCController:
                                self.e_plan)
         self._terminal = terminal
         return npred
+
+    def _due(self, t: np.ndarray, fly: np.ndarray) -> np.ndarray:
+        """Which episodes re-plan this cycle: all but those whose plan predicted more than
+        ``replan_far_s`` to go (counting the time flown since), which re-plan every
+        ``replan_every``-th cycle (new episodes, with no plan yet, always)."""
+        self.since += fly
+        k = self.cfg.replan_every
+        if k <= 1:
+            return np.ones(fly.shape[0], dtype=bool)
+        t_go = self.last[:, pr.O_T] - (t - self.t_plan)
+        far = (self.npred > 0) & (t_go > self.cfg.replan_far_s)
+        return ~far | (self.since >= k)
+
+    def _warm_start(self, x: np.ndarray, active: np.ndarray) -> None:
+        """The sigma_0 solve of an episode that skipped cycles starts from its profile's bank
+        now (what it flies), not from the sigma_0 planned at ``e_plan``."""
+        late = active & (self.since > 1) & (self.sigma0 >= 0.0) & (self.npred > 0)
+        if not late.any():
+            return
+        pc = self.pc
+        e_now = pr.energy(x[:, 0], x[:, 3], pc[pr.Q_MU])
+        den = np.maximum(pc[pr.Q_EF] - self.e_plan, 1e-9)
+        mag = self.sigma0 + (pc[pr.Q_SIGF] - self.sigma0) * (e_now - self.e_plan) / den
+        self.sigma0 = np.where(late, np.clip(mag, 0.0, pc[pr.Q_SIGMAX]), self.sigma0)
 
     def _terminal_newton(self, x: np.ndarray, tgt: np.ndarray,
                          terminal: np.ndarray) -> np.ndarray:
@@ -348,6 +388,10 @@ class NPCController:
         self.t_rev[idx] = -1e9
         self.last[idx] = 0.0
         self.npred[idx] = 0
+        self.slope[idx] = 0.0
+        self.dhda[idx] = 0.0
+        self.ncorr[idx] = 0
+        self.since[idx] = 0
         self.sign[idx] = 0.0  # set from the heading error below
         self.started[idx] = True
 
@@ -387,12 +431,15 @@ class NPCController:
     def cost_summary(self) -> dict[str, float]:
         """Median and max wall time per guidance call [ms] (the max leaves out the first
         call, which also loads or compiles the numba code: ``first_ms``), total controller
-        time [s] and the predictions made."""
+        time [s] and the predictions made; ``cpu_s``: the CPU time of the calls after the
+        first [s] (all threads; ``first_cpu_ms`` the first's)."""
         ms = np.asarray(self.call_ms) if self.call_ms else np.zeros(1)
         rest = ms[1:] if ms.size > 1 else ms  # the first call also loads the compiled code
+        cpu = np.asarray(self.call_cpu_ms) if self.call_cpu_ms else np.zeros(1)
         return {"calls": float(len(self.call_ms)), "median_ms": float(np.median(ms)),
                 "max_ms": float(rest.max()), "first_ms": float(ms[0]),
-                "total_s": float(ms.sum() / 1e3), "predictions": float(sum(self.predictions))}
+                "total_s": float(ms.sum() / 1e3), "predictions": float(sum(self.predictions)),
+                "cpu_s": float(cpu[1:].sum() / 1e3), "first_cpu_ms": float(cpu[0])}
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:

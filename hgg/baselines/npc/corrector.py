@@ -57,8 +57,12 @@ def _residual(out):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, lo_p, lo_f, hi_p, hi_f, n_max):  # type: ignore[no-untyped-def]
+def _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, lo_p, lo_f, hi_p, hi_f, n_max,  # type: ignore[no-untyped-def]
+              bo, g_best):
     """Regula falsi (Illinois variant) on a bracket f(lo_p) < 0 < f(hi_p) of the range to go.
+
+    ``bo`` receives the outputs of every prediction whose |residual| beats ``g_best`` (the
+    caller's best so far), so the caller need not predict its best point again.
 
     Returns (best sigma_0, its residual, predictions made)."""
     tol = pc[Q_TOL]
@@ -70,6 +74,9 @@ def _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, lo_p, lo_f, hi_p,
         predict_one(x0, tlon, tlat, sign0, p2, alpha_f, kL, kD, pc, out)
         f2 = _residual(out)
         n += 1
+        if abs(f2) < g_best:
+            g_best = abs(f2)
+            bo[:] = out
         if abs(f2) < abs(best_f):
             best_p, best_f = p2, f2
         if f2 < 0.0:
@@ -86,13 +93,14 @@ def _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, lo_p, lo_f, hi_p,
 
 
 @jit
-def _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out):  # type: ignore[no-untyped-def]
+def _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, bo, g_best):  # type: ignore[no-untyped-def]
     """Bracket sigma_0 on a grid from the largest bank down (5 deg apart) and refine it.
 
     The range to go at e_f grows with the bank magnitude except where a shallow bank lets
     the vehicle skip out (then it never reaches e_f in the prediction's time): scanning
     from the steep end takes the first sign change, nearest to it and away from the skip
-    region, where long, looping predicted glides make the residual erratic.
+    region, where long, looping predicted glides make the residual erratic. ``bo`` and
+    ``g_best`` as for :func:`_illinois`.
     """
     smax = pc[Q_SIGMAX]
     step = 5.0 * math.pi / 180.0
@@ -100,6 +108,9 @@ def _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out):  # type: ignore[no-u
     predict_one(x0, tlon, tlat, sign0, p_hi, alpha_f, kL, kD, pc, out)
     f_hi = _residual(out)
     n = 1
+    if abs(f_hi) < g_best:
+        g_best = abs(f_hi)
+        bo[:] = out
     best_p, best_f = p_hi, f_hi
     p = smax
     while p > 0.0:
@@ -107,11 +118,14 @@ def _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out):  # type: ignore[no-u
         predict_one(x0, tlon, tlat, sign0, p, alpha_f, kL, kD, pc, out)
         f = _residual(out)
         n += 1
+        if abs(f) < g_best:
+            g_best = abs(f)
+            bo[:] = out
         if abs(f) < abs(best_f):
             best_p, best_f = p, f
         if f_hi > 0.0 and f <= 0.0:
             bp, bf, m = _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, p, f, p_hi,
-                                  f_hi, 2 * int(pc[Q_ITERS]))
+                                  f_hi, 2 * int(pc[Q_ITERS]), bo, g_best)
             n += m
             if abs(bf) < abs(best_f):
                 best_p, best_f = bp, bf
@@ -131,20 +145,39 @@ def solve_sigma(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out):  # type
     Returns:
         (sigma_0, residual [m], predictions made); ``out`` holds the prediction at sigma_0.
     """
+    s0, f, n, _slope = _solve(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out, 0.0)
+    return s0, f, n
+
+
+@jit
+def _solve(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out, slope):  # type: ignore[no-untyped-def]
+    """:func:`solve_sigma`, with a known sensitivity: a ``slope`` > 0 (d range to go /
+    d sigma_0 [m/rad], from an earlier solve) sets the first secant step (a Newton step with
+    the old slope) in place of the fixed 0.05 rad one; 0 keeps the fixed step.
+
+    Returns:
+        (sigma_0, residual [m], predictions made, the last secant slope [m/rad], 0 if none).
+    """
     smax = pc[Q_SIGMAX]
     tol = pc[Q_TOL]
     n_it = int(pc[Q_ITERS])
     n = 0
     best_p, best_f = 0.0, 1e18
+    new_slope = 0.0
+    bo = np.empty(NO)  # the outputs of the best prediction so far
     if guess >= 0.0:
         p0 = min(smax, max(0.0, guess))
         predict_one(x0, tlon, tlat, sign0, p0, alpha_f, kL, kD, pc, out)
         f0 = _residual(out)
         n = 1
         best_p, best_f = p0, f0
+        bo[:] = out
         if abs(f0) >= tol:
             # range to go at e_f grows with the bank: undershoot (f > 0) asks for less bank
-            p1 = p0 - 0.05 if f0 > 0.0 else p0 + 0.05
+            if slope > 0.0:
+                p1 = p0 - min(0.35, max(-0.35, f0 / slope))
+            else:
+                p1 = p0 - 0.05 if f0 > 0.0 else p0 + 0.05
             p1 = min(smax, max(0.0, p1))
             if p1 == p0:
                 p1 = p0 + 0.05 if p0 <= 0.0 else p0 - 0.05
@@ -153,11 +186,16 @@ def solve_sigma(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out):  # type
             n += 1
             if abs(f1) < abs(best_f):
                 best_p, best_f = p1, f1
-            while n < n_it and abs(best_f) >= tol:
+                bo[:] = out
+            while True:
+                if p1 != p0 and out[O_OK] > 0.0:
+                    new_slope = (f1 - f0) / (p1 - p0)
+                if n >= n_it or abs(best_f) < tol:
+                    break
                 if f0 * f1 < 0.0:
                     lo_p, lo_f, hi_p, hi_f = (p0, f0, p1, f1) if f0 < f1 else (p1, f1, p0, f0)
                     bp, bf, m = _illinois(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out,
-                                          lo_p, lo_f, hi_p, hi_f, n_it - n)
+                                          lo_p, lo_f, hi_p, hi_f, n_it - n, bo, abs(best_f))
                     n += m
                     if abs(bf) < abs(best_f):
                         best_p, best_f = bp, bf
@@ -175,46 +213,63 @@ def solve_sigma(x0, tlon, tlat, sign0, guess, alpha_f, kL, kD, pc, out):  # type
                 n += 1
                 if abs(f2) < abs(best_f):
                     best_p, best_f = p2, f2
+                    bo[:] = out
                 p0, f0, p1, f1 = p1, f1, p2, f2
     if abs(best_f) > 20.0 * tol:
-        sp, sf, m = _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out)
+        sp, sf, m = _scan(x0, tlon, tlat, sign0, alpha_f, kL, kD, pc, out, bo, abs(best_f))
         n += m
         if abs(sf) < abs(best_f):
             best_p, best_f = sp, sf
-    predict_one(x0, tlon, tlat, sign0, best_p, alpha_f, kL, kD, pc, out)
-    n += 1
-    return best_p, best_f, n
+    # the best prediction's outputs were kept as it was made (the same numbers a new
+    # prediction at best_p would give)
+    out[:] = bo
+    return best_p, best_f, n, new_slope
 
 
 @jit
-def _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
+def _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, FULL, pc, OUT, NPRED, SLOPE, DHDA, SIDE,  # type: ignore[no-untyped-def]
+                 cprm):
     out = np.empty(NO)
     x0 = X[i]
     tlon, tlat = TGT[i, 0], TGT[i, 1]
-    s0, _f, n = solve_sigma(x0, tlon, tlat, SIGN[i], SIG0[i], AF[i], KL[i], KD[i], pc, out)
+    reuse = cprm[0] > 0.0
+    s0, _f, n, slope = _solve(x0, tlon, tlat, SIGN[i], SIG0[i], AF[i], KL[i], KD[i], pc, out,
+                              SLOPE[i] if reuse else 0.0)
+    if reuse and slope > 0.0:
+        SLOPE[i] = slope
     for j in range(NO):
         OUT[i, j] = out[j]
     SIG0[i] = s0
-    if FULL[i]:
+    h0 = out[O_H] - pc[Q_HTARG]
+    if FULL[i] and abs(h0) >= cprm[1]:
         # second degree of freedom: one secant step on alpha_f for the target altitude at
-        # e_f, from a second solve at alpha_f + d_alpha (used from the next cycle on)
-        h0 = out[O_H] - pc[Q_HTARG]
-        da = pc[Q_DALPHA]
-        a1 = AF[i] + da if AF[i] + da <= pc[Q_AF_MAX] else AF[i] - da
-        out2 = np.empty(NO)
-        _s1, _f1, n2 = solve_sigma(x0, tlon, tlat, SIGN[i], s0, a1, KL[i], KD[i], pc, out2)
-        n += n2
-        h1 = out2[O_H] - pc[Q_HTARG]
-        dh = h1 - h0
-        if abs(dh) > 1.0 and out2[O_OK] > 0.0:
-            step = -h0 * (a1 - AF[i]) / dh
+        # e_f (used from the next cycle on), its slope dh/d(alpha_f) along zero range to go
+        # from a second solve at alpha_f + d_alpha, or, where SIDE is off and a slope is
+        # known, the slope of an earlier cycle
+        if SIDE[i] or DHDA[i] == 0.0:
+            da = pc[Q_DALPHA]
+            a1 = AF[i] + da if AF[i] + da <= pc[Q_AF_MAX] else AF[i] - da
+            out2 = np.empty(NO)
+            _s1, _f1, n2, _sl = _solve(x0, tlon, tlat, SIGN[i], s0, a1, KL[i], KD[i], pc,
+                                       out2, SLOPE[i] if reuse else 0.0)
+            n += n2
+            dh = out2[O_H] - pc[Q_HTARG] - h0
+            stepped = abs(dh) > 1.0 and out2[O_OK] > 0.0
+            if stepped:
+                DHDA[i] = dh / (a1 - AF[i])
+                step = -h0 * (a1 - AF[i]) / dh
+        else:
+            stepped = True
+            step = -h0 / DHDA[i]
+        if stepped:
             step = min(pc[Q_AF_STEP], max(-pc[Q_AF_STEP], step))
             AF[i] = min(pc[Q_AF_MAX], max(pc[Q_AF_MIN], AF[i] + step))
     NPRED[i] = n
 
 
 @jit
-def correct_batch(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
+def correct_batch(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED, SLOPE, DHDA,  # type: ignore[no-untyped-def]
+                  SIDE, cprm):
     """Run the corrector for every active episode of a batch, in place.
 
     Args:
@@ -229,18 +284,30 @@ def correct_batch(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):
         pc: predictor constants.
         OUT: (N, NO) the final prediction of each episode.
         NPRED: (N,) int64, predictions made.
+        SLOPE: (N,) d range to go / d sigma_0 of the last solve [m/rad] (0: none yet), read
+            and updated where ``cprm[0]`` > 0.
+        DHDA: (N,) d altitude at e_f / d alpha_f along zero range to go [m/rad] (0: none
+            yet), updated by every alpha_f side-solve.
+        SIDE: (N,) bool, episodes whose alpha_f step comes from a new side-solve (elsewhere
+            from ``DHDA`` where it is known).
+        cprm: (2,) reuse the sigma_0 slope (> 0: yes); |altitude error| at e_f below which
+            alpha_f is left as it is [m] (0: always stepped).
     """
     for i in range(X.shape[0]):
         if ACTIVE[i]:
-            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED)
+            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, FULL, pc, OUT, NPRED, SLOPE, DHDA,
+                         SIDE, cprm)
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH, error_model="numpy")
-def correct_batch_parallel(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED):  # type: ignore[no-untyped-def]
-    """:func:`correct_batch` with the episodes spread over numba's threads (same results)."""
+def correct_batch_parallel(X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED, SLOPE,  # type: ignore[no-untyped-def]
+                           DHDA, SIDE, cprm):
+    """:func:`correct_batch` with the episodes spread over numba's threads (same results:
+    each episode's solve reads and writes only its own rows)."""
     for i in prange(X.shape[0]):
         if ACTIVE[i]:
-            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, ACTIVE, FULL, pc, OUT, NPRED)
+            _correct_one(i, X, TGT, SIGN, SIG0, AF, KL, KD, FULL, pc, OUT, NPRED, SLOPE, DHDA,
+                         SIDE, cprm)
 
 
 @jit
