@@ -12,11 +12,16 @@ from hgg.baselines.npc import predictor as pr
 from hgg.core.aerodynamics import coefficients
 from hgg.model.params import Scenario
 
-__all__ = ["NPCConfig", "predictor_constants", "target_energy"]
+__all__ = ["EVERY_CYCLE", "NPCConfig", "predictor_constants", "target_energy"]
 
 D2R = math.pi / 180.0
 TERMINAL_LAWS = ("newton", "reversal")
 """The values of :attr:`NPCConfig.terminal_law`."""
+EVERY_CYCLE = {"reuse_slope": False, "alpha_tol_m": 0.0, "alpha_every": 1, "replan_every": 1}
+"""The corrector before issue 23's item 4: every episode re-planned every cycle, a fixed first
+secant step, an alpha_f side-solve at every correction (``NPCConfig(**EVERY_CYCLE)`` flies
+the earlier default's episodes byte for byte, with fewer predictions counted: a solve no
+longer predicts its best point a second time)."""
 
 
 @dataclass(frozen=True)
