@@ -8,7 +8,9 @@ through ``gymnasium.make`` (one episode at a time, as a user would step it) and 
 cores kept busy by spinning processes that the benchmark starts and stops, which is where
 unconditional threads fall far behind; then training steps per second of stock sb3-contrib RecurrentPPO and hgg's fused learner
 (:mod:`hgg.experiments.bench_learner`); then the latency of one guidance step of the
-exported policy in torch, ONNX Runtime and NumPy (:mod:`hgg.experiments.bench_deploy`).
+exported policy in torch, ONNX Runtime and NumPy (:mod:`hgg.experiments.bench_deploy`); then the
+NPC baseline's cost (CPU milliseconds per episode and per guidance call, predictions per
+episode) on a batch of Optim episodes.
 Each figure is the best of several repeats, which filters out interference from other processes; the load average at the start is printed beside it.
 Writes ``bench.md`` and ``bench.json`` to ``--out``.
 
@@ -195,6 +197,41 @@ def _deploy_part(result: dict[str, Any]) -> str:
     return part
 
 
+def bench_npc(episodes: int = 200, repeats: int = 2) -> dict[str, Any]:
+    """The NPC baseline's cost on ``episodes`` Optim episodes flown as one batch, one process:
+    CPU milliseconds per episode and per guidance call (the call that loads the compiled
+    code left out), the median wall time of a call, predictions per episode; the best of
+    ``repeats`` runs of the same episodes."""
+    from hgg.baselines.npc import NPCController
+    from hgg.evaluation.chunk import run_chunk
+
+    best: dict[str, Any] = {}
+    run_chunk(NPCController(), "Optim", 0, 1)  # load the compiled code
+    for _ in range(repeats):
+        ctrl = NPCController()
+        run_chunk(ctrl, "Optim", 0, episodes)
+        c = ctrl.cost_summary()
+        calls = max(c["calls"] - 1.0, 1.0)
+        row = {"controller": "NPC (default)", "episodes": episodes,
+               "cpu_ms_per_episode": 1e3 * c["cpu_s"] / episodes,
+               "cpu_ms_per_call": 1e3 * c["cpu_s"] / calls,
+               "wall_ms_per_call_median": c["median_ms"],
+               "predictions_per_episode": c["predictions"] / episodes}
+        if not best or row["cpu_ms_per_episode"] < best["cpu_ms_per_episode"]:
+            best = row
+    return best
+
+
+def _npc_part(result: dict[str, Any], quick: bool) -> str:
+    """The NPC's cost table (printed; stored in ``result["npc"]``)."""
+    row = bench_npc(50 if quick else 200)
+    result["npc"] = [row]
+    part = ("\n## NPC baseline (Optim, one batch, one process; CPU of all its threads)\n\n"
+            + _markdown([row], list(row.keys())))
+    print(part, flush=True)
+    return part
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmarks and write the tables."""
     parser = argparse.ArgumentParser(prog="python -m hgg.experiments.bench", description=__doc__)
@@ -203,6 +240,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-learner", action="store_true", help="skip the learner benchmark")
     parser.add_argument("--no-deploy", action="store_true",
                         help="skip the exported policy's latency table")
+    parser.add_argument("--no-npc", action="store_true", help="skip the NPC's cost table")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -234,6 +272,8 @@ def main(argv: list[str] | None = None) -> int:
             text += part
     if not args.no_deploy:
         text += _deploy_part(result)
+    if not args.no_npc:
+        text += _npc_part(result, args.quick)
     (out / "bench.md").write_text(text)
     (out / "bench.json").write_text(json.dumps(result, indent=2))
     print(f"wrote {out / 'bench.md'}")

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from hgg.baselines.npc import predictor as pr
-from hgg.baselines.npc.config import NPCConfig, predictor_constants
+from hgg.baselines.npc.config import EVERY_CYCLE, NPCConfig, predictor_constants
 from hgg.baselines.npc.controller import NPCController
 from hgg.evaluation.engine import evaluate
 from hgg.model.episode_summary import summarise_columns
@@ -83,6 +83,8 @@ SETTINGS: tuple[Setting, ...] = (
                                                                "max_predictions": 16}),
     Setting("guidance 2 s", "guidance cycle", {}, {"guidance_period_s": 2.0}),
     Setting("guidance 1 s", "guidance cycle", {}, {"guidance_period_s": 1.0}),
+    Setting("every cycle (before item 4)", "corrector cadence", EVERY_CYCLE),
+    Setting("re-plan every cycle", "corrector cadence", {"replan_every": 1}),
     Setting("no terminal phase", "terminal phase", {"terminal_time_s": 0.0}),
     Setting("terminal, no alpha", "terminal phase", {**REVERSAL, "terminal_alpha": False}),
     Setting("terminal 150 s", "terminal phase", {"terminal_time_s": 150.0}),
@@ -112,7 +114,9 @@ def run_setting(st: Setting, scenarios: Sequence[str], episodes: dict[str, int],
         c = ctrl.cost_summary()
         df.insert(0, "term", st.term)
         df.insert(0, "setting", st.name)
-        df["ms_per_episode"] = 1e3 * c["total_s"] / n
+        # CPU time of the controller's calls (the first, which loads the compiled code, left
+        # out), per episode
+        df["ms_per_episode"] = 1e3 * c["cpu_s"] / n
         df["predictions_per_episode"] = c["predictions"] / n
         # Ideal: the cross-range at which the last cycle predicted the pass (terminal phase;
         # 0 where it never ran), to set beside the flown closest approach
@@ -143,8 +147,8 @@ def predictor_check(history: list[dict[str, Any]], scenario: str = "Ideal",
 
     rows = []
     for h in history:
-        if h["sigma0"] < 0.0:
-            continue
+        if h["sigma0"] < 0.0 or h["npred"] == 0:
+            continue  # no plan yet, or a cycle that flew the last cycle's plan
         ref = pred(h, FINE_DT_S)
         for dt in dts:
             p = pred(h, dt)
@@ -208,7 +212,7 @@ def budget_table(df: pd.DataFrame, dispersed: str = "ICV") -> str:
             f"| {d['term'].iloc[0]} | {name} | {i['miss']:.1f} | {i['closest']:.1f} "
             f"| {abs(i['xr']):.1f} "
             f"| {s['miss']:.1f} | {s['closest']:.1f} | {s['closest_max']:.0f} "
-            f"| {s['alt']:.1f} | {s['speed']:.1f} | {s['succ']:.0f} | {s['ms']:.0f} "
+            f"| {s['alt']:.1f} | {s['speed']:.1f} | {s['succ']:.0f} | {s['ms']:.1f} "
             f"| {s['npred']:.0f} |")
     return "\n".join(lines) + "\n"
 

@@ -96,7 +96,8 @@ class NPCConfig:
             and reuses the last one's slope in between (1: a side-solve every correction).
         replan_every, replan_far_s: while the predicted time to go exceeds ``replan_far_s``
             [s], an episode is corrected only every ``replan_every``-th guidance cycle and
-            flies its planned energy profile in between (1: every cycle).
+            flies its planned energy profile in between (1: every cycle); a new target (a
+            divert) is re-planned at once.
         skip_restarted: in an evaluation env (which restarts ended rows on the nominal
             episode and ignores them), do not fly the restarted rows.
         parallel: run the corrector on numba's threads.
@@ -144,7 +145,7 @@ class NPCConfig:
     reuse_slope: bool = True
     alpha_tol_m: float = 50.0
     alpha_every: int = 3
-    replan_every: int = 4
+    replan_every: int = 8
     replan_far_s: float = 300.0
     skip_restarted: bool = True
     parallel: bool = False

@@ -139,6 +139,7 @@ class NPCController:
         self.ncorr = np.zeros(n, dtype=np.int64)
         self.since = np.zeros(n, dtype=np.int64)
         self.t_plan = np.zeros(n)
+        self.tgt_plan = np.zeros((n, 2))
         self.steps = 0
 
     def _setup(self, env: Any) -> None:
@@ -284,7 +285,7 @@ class NPCController:
         n = x.shape[0]
         cfg = self.cfg
         hold = terminal
-        active = fly & ~hold & (not frozen) & self._due(t, fly)
+        active = fly & ~hold & (not frozen) & self._due(t, tgt, fly)
         full = active & cfg.correct_alpha
         npred = np.zeros(n, dtype=np.int64)
         if active.any():
@@ -296,6 +297,7 @@ class NPCController:
             self.ncorr += active
             self.since[active] = 0
             self.t_plan = np.where(active, t, self.t_plan)
+            self.tgt_plan[active] = tgt[active]
         if terminal.any() and not frozen:
             if self.cfg.terminal_law == "newton":
                 npred += self._terminal_newton(x, tgt, terminal)
@@ -307,17 +309,19 @@ class NPCController:
         self._terminal = terminal
         return npred
 
-    def _due(self, t: np.ndarray, fly: np.ndarray) -> np.ndarray:
+    def _due(self, t: np.ndarray, tgt: np.ndarray, fly: np.ndarray) -> np.ndarray:
         """Which episodes re-plan this cycle: all but those whose plan predicted more than
         ``replan_far_s`` to go (counting the time flown since), which re-plan every
-        ``replan_every``-th cycle (new episodes, with no plan yet, always)."""
+        ``replan_every``-th cycle (new episodes, with no plan yet, and those whose target
+        changed since their plan, a divert, always)."""
         self.since += fly
         k = self.cfg.replan_every
         if k <= 1:
             return np.ones(fly.shape[0], dtype=bool)
         t_go = self.last[:, pr.O_T] - (t - self.t_plan)
         far = (self.npred > 0) & (t_go > self.cfg.replan_far_s)
-        return ~far | (self.since >= k)
+        moved = np.any(tgt != self.tgt_plan, axis=1)
+        return ~far | (self.since >= k) | moved
 
     def _warm_start(self, x: np.ndarray, active: np.ndarray) -> None:
         """The sigma_0 solve of an episode that skipped cycles starts from its profile's bank
