@@ -17,7 +17,9 @@ Each guidance cycle (one env step, 5 s), for every episode of the batch:
    In the terminal phase (predicted time to go below ``terminal_time_s``) the terminal law
    instead: by default the signed bank and alpha_f for zero cross-range and the target
    altitude where the vehicle passes the target
-   (:func:`hgg.baselines.npc.corrector.terminal_newton`).
+   (:func:`hgg.baselines.npc.corrector.terminal_newton`). Far from the target
+   (``NPCConfig.replan_far_s``) an episode is corrected only every ``replan_every``-th
+   cycle and flies its last plan in between (``docs/npc.md`` section 7).
 5. **Commands.** Bank sign x min(sigma_0, bank limit), AoA from the schedule within the load
    limit, both turned into the rate commands that reach them at the end of the period
    through the env's first-order actuator lag, clipped to the rate limits ([-1, 1]).
