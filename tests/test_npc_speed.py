@@ -67,3 +67,12 @@ def test_cadence_settings_are_checked() -> None:
         NPCConfig(replan_every=0)
     with pytest.raises(ValueError, match="alpha_every"):
         NPCConfig(alpha_every=0)
+
+
+def test_bench_reports_the_npc_cost() -> None:
+    from hgg.experiments import bench
+
+    row = bench.bench_npc(episodes=3, repeats=1)
+    assert row["episodes"] == 3
+    assert 0.0 < row["cpu_ms_per_call"] <= row["cpu_ms_per_episode"] * 3
+    assert 0.0 < row["predictions_per_episode"] < 1000.0
