@@ -34,7 +34,7 @@ test: $(STAMP)  ## run the test suite
 test-fast: $(STAMP)
 	$(BIN)/pytest -n 2 -q -m "not slow"
 
-bench: $(STAMP)  ## env and learner throughput table (bench_out/)
+bench: $(STAMP)  ## env and learner throughput, deploy latency, the NPC's ms per episode (bench_out/)
 	$(PYTHON) -m hgg.experiments.bench --out bench_out
 
 lint: $(STAMP)  ## ruff, mypy and the import layers (pyproject.toml [tool.importlinter])

@@ -37,7 +37,8 @@ def run_npc(scenarios: Sequence[str], episodes: int, seed: int = 0, filters: boo
 
     Returns:
         (episodes frame, per scenario: guidance calls, median and max wall time per call
-        [ms], controller time per episode [ms], wall time [s]).
+        [ms], controller CPU time per episode [ms] (the calls after the first, which also
+        loads the compiled code), wall time [s]).
     """
     frames, cost = [], {}
     for s in scenarios:
@@ -48,7 +49,7 @@ def run_npc(scenarios: Sequence[str], episodes: int, seed: int = 0, filters: boo
         wall = time.perf_counter() - t0
         c = ctrl.cost_summary()
         cost[s] = {"episodes": episodes, "calls": c["calls"], "median_ms": c["median_ms"],
-                   "max_ms": c["max_ms"], "ms_per_episode": 1e3 * c["total_s"] / episodes,
+                   "max_ms": c["max_ms"], "ms_per_episode": 1e3 * c["cpu_s"] / episodes,
                    "predictions_per_episode": c["predictions"] / episodes, "wall_s": wall}
         frames.append(df)
     return pd.concat(frames, ignore_index=True), cost
