@@ -10,8 +10,10 @@ Each guidance cycle (one env step, 5 s), for every episode of the batch:
    the target, so the NPC sees the same noise the policy sees; range to go, altitude and
    speed are filtered first (:class:`hgg.baselines.npc.navigation.NavFilter`). On a route,
    while waypoints remain, the target is replaced by the steering point on the spline's
-   heading at the spline's length (:func:`hgg.baselines.npc.route.steering_targets`); it
-   moves every cycle, so such an episode re-plans every cycle.
+   heading at the spline's length (:func:`hgg.baselines.npc.route.steering_targets`). The
+   steering point moves as the vehicle flies, but a plan stays a plan for the same target
+   and next waypoint, so the re-planning cadence of step 4 holds on routes too; passing a
+   waypoint, like a divert, re-plans at once.
 2. **Filters** (:mod:`hgg.baselines.npc.filters`) update the lift and drag ratio estimates from the
    change of state over the last period.
 3. **Lateral logic.** The bank sign reverses when the heading error leaves the corridor
@@ -159,7 +161,7 @@ class NPCController:
         self.ncorr = np.zeros(n, dtype=np.int64)
         self.since = np.zeros(n, dtype=np.int64)
         self.t_plan = np.zeros(n)
-        self.tgt_plan = np.zeros((n, 2))
+        self.tgt_plan = np.zeros((n, 3))  # target in force and next waypoint at the plan
         self.steps = 0
 
     def _setup(self, env: Any) -> None:
@@ -274,6 +276,8 @@ class NPCController:
         if new.size:
             self._begin(new)
         x, tgt = self.navigate(obs, env)
+        # what a plan is made for: the target in force and, on a route, the next waypoint
+        self._plan_for = np.column_stack([tgt, sim.ACC[:, kn.A_NEXT_WP]])
         tgt = steering_targets(x, tgt, sim)  # on a route, the spline's heading and length
         t = sim.T * sim.dt_fine
         fly = self.flying
@@ -333,7 +337,7 @@ class NPCController:
         n = x.shape[0]
         cfg = self.cfg
         hold = terminal
-        active = fly & ~hold & (not frozen) & self._due(t, tgt, fly)
+        active = fly & ~hold & (not frozen) & self._due(t, fly)
         full = active & cfg.correct_alpha
         npred = np.zeros(n, dtype=np.int64)
         if active.any():
@@ -345,7 +349,7 @@ class NPCController:
             self.ncorr += active
             self.since[active] = 0
             self.t_plan = np.where(active, t, self.t_plan)
-            self.tgt_plan[active] = tgt[active]
+            self.tgt_plan[active] = self._plan_for[active]
         if terminal.any() and not frozen:
             if self.cfg.terminal_law == "newton":
                 npred += self._terminal_newton(x, tgt, terminal)
@@ -357,18 +361,18 @@ class NPCController:
         self._terminal = terminal
         return npred
 
-    def _due(self, t: np.ndarray, tgt: np.ndarray, fly: np.ndarray) -> np.ndarray:
+    def _due(self, t: np.ndarray, fly: np.ndarray) -> np.ndarray:
         """Which episodes re-plan this cycle: all but those whose plan predicted more than
         ``replan_far_s`` to go (counting the time flown since), which re-plan every
         ``replan_every``-th cycle (new episodes, with no plan yet, and those whose target
-        changed since their plan, a divert, always)."""
+        or next waypoint changed since their plan, a divert or a waypoint passed, always)."""
         self.since += fly
         k = self.cfg.replan_every
         if k <= 1:
             return np.ones(fly.shape[0], dtype=bool)
         t_go = self.last[:, pr.O_T] - (t - self.t_plan)
         far = (self.npred > 0) & (t_go > self.cfg.replan_far_s)
-        moved = np.any(tgt != self.tgt_plan, axis=1)
+        moved = np.any(self._plan_for != self.tgt_plan, axis=1)
         return ~far | (self.since >= k) | moved
 
     def _warm_start(self, x: np.ndarray, active: np.ndarray) -> None:
