@@ -81,8 +81,8 @@ tables: $(STAMP)  ## rebuild the tables and docs/results.md from results/
 
 ROBUST_EPISODES ?= 2000
 ROBUST_BASE ?= Optim
-robustness: $(STAMP)  ## robustness curves (policy and LQR) into results/robustness and docs/robustness.md
-	$(BIN)/hgg sweep --standard --controllers policy,lqr --base $(ROBUST_BASE) \
+robustness: $(STAMP)  ## robustness curves (policy, LQR and NPC) into results/robustness and docs/robustness.md
+	$(BIN)/hgg sweep --standard --controllers policy,lqr,npc --base $(ROBUST_BASE) \
 		--episodes $(ROBUST_EPISODES) --workers $(WORKERS) --no-progress \
 		--out results/robustness --page docs/robustness.md
 
