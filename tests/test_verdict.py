@@ -46,6 +46,15 @@ def test_no_check_gives_no_verdict_on_the_bar():
     assert v["meets_bar"] is None and "no check" in v["line"]
 
 
+def test_a_run_checked_on_another_scenario_is_not_judged_against_the_optim_bar():
+    slow = GOOD | {"success_rate": 0.352, "speed_err_mean_mps": 300.0}
+    v = verdict(slow, "Train-Routes-8%")
+    assert v["meets_bar"] is None and v["misses"] == []
+    assert "500 Train-Routes-8% episodes" in v["line"] and "35.2 %" in v["line"]
+    assert "not judged" in v["line"] and "Optim episodes" not in v["line"]
+    assert v["check"]["scenario"] == "Train-Routes-8%"
+
+
 def test_the_kept_check_is_the_last_one_marked_best(tmp_path: Path):
     assert kept_check(tmp_path) is None
     rows = [GOOD | {"timesteps": 1, "best": True}, GOOD | {"timesteps": 2, "best": False},

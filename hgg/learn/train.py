@@ -172,8 +172,9 @@ def train(
 
 
 def _judge(seg: _Segment) -> dict[str, Any]:
-    """The kept policy against the Optim bar (:mod:`hgg.learn.verdict`), also in meta.json."""
-    judged = verdict(kept_check(seg.run_dir))
+    """The kept policy against the Optim bar (:mod:`hgg.learn.verdict`), also in meta.json;
+    a run whose checks fly another scenario is reported without that bar."""
+    judged = verdict(kept_check(seg.run_dir), seg.cfg.env_kwargs.get("scenario", "Optim"))
     seg.meta["verdict"] = judged
     write_meta(seg.run_dir, seg.meta)
     return judged

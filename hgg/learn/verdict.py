@@ -83,11 +83,14 @@ def kept_check(run_dir: str | Path) -> dict[str, Any] | None:
     return best
 
 
-def verdict(check: Mapping[str, Any] | None) -> dict[str, Any]:
+def verdict(check: Mapping[str, Any] | None, scenario: str = "Optim") -> dict[str, Any]:
     """The verdict on a kept check, as written into ``meta.json``.
 
     Args:
         check: the kept check's record (see :func:`kept_check`), or None.
+        scenario: the scenario the checks fly (the training scenario). The paper's bar is
+            Optim's; a run whose checks fly another scenario (a route or wide-envelope
+            recipe) is reported on its own terms, with no judgement against that bar.
 
     Returns:
         ``meets_bar`` (bool, or None when there is no check), ``misses`` (one dict per
@@ -98,6 +101,17 @@ def verdict(check: Mapping[str, Any] | None) -> dict[str, Any]:
         return {"meets_bar": None, "misses": [], "check": None,
                 "line": "verdict: no check kept a policy, so nothing can be said about the "
                         "Optim bar"}
+    if scenario != "Optim":
+        where = (f"the kept check ({int(check.get('episodes', 0))} {scenario} episodes on check "
+                 f"seeds, step {int(check.get('timesteps', 0)):,})")
+        return {
+            "meets_bar": None, "misses": [],
+            "check": {"timesteps": check.get("timesteps"), "episodes": check.get("episodes"),
+                      "scenario": scenario},
+            "line": (f"verdict: {where} succeeds in {100.0 * float(check.get('success_rate', 0.0)):.1f} %; "
+                     f"its checks fly {scenario}, not Optim, so the paper's Optim bar is not "
+                     f"judged here (for Table 7: hgg eval --model RUN/best)"),
+        }
     misses: list[Shortfall] = []
     for f in BAR_FIGURES:
         if f.key not in check:
