@@ -334,7 +334,7 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
         "edit by hand.",
         "",
         f"Each curve moves one parameter of the base scenario \"{record.get('base')}\" and "
-        f"flies the {' and the '.join(DISPLAY_NAMES.get(c, c) for c in ctrls)} at every value, {', '.join(map(str, n))} episodes per "
+        f"flies {_listed(['the ' + DISPLAY_NAMES.get(c, c) for c in ctrls])} at every value, {', '.join(map(str, n))} episodes per "
         "point. Every point flies the same episode seeds, and points with the same "
         "randomisers on draw the same numbers (initial states, failures, a variation "
         "U(-v, v) scaled with v), so neighbouring points differ by the parameter, not by the "
@@ -386,6 +386,11 @@ def render_page(table: pd.DataFrame, curves: Sequence[Curve], page: str | os.Pat
         L += ["<details><summary>numbers</summary>", "",
               body.to_markdown(index=False, disable_numparse=True), "", "</details>", ""]
     return atomic_write_text(page, "\n".join(L).rstrip() + "\n")
+
+
+def _listed(items: Sequence[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
 def unit_of(curve: Curve) -> str:
