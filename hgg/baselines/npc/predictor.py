@@ -202,6 +202,18 @@ def _slew(a0, a_cmd, rate, t):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _end_here(out, x, s_cur, t, re):  # type: ignore[no-untyped-def]
+    """A prediction's terminal values from its current state (no interpolation): signed range
+    to go, altitude, speed, time, flight-path angle and ground point."""
+    out[O_S] = s_cur
+    out[O_H] = x[0] - re
+    out[O_V] = x[3]
+    out[O_T] = t
+    out[O_GAMMA] = x[4]
+    out[O_LON], out[O_LAT] = x[1], x[2]
+
+
+@jit
 def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_sign=False):  # type: ignore[no-untyped-def]
     """Fly the guidance law ahead from navigation state ``x0`` to the target energy.
 
@@ -288,12 +300,7 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
         # the terminal mode may fly on past e_f: the flight ends where it passes the target
         to_pass = hold_sign and pc[Q_TO_PASS] > 0.0
         if to_pass and (passed or x[3] < 0.5 * pc[Q_VTARG]):
-            out[O_S] = s_cur
-            out[O_H] = x[0] - re
-            out[O_V] = x[3]
-            out[O_T] = t
-            out[O_GAMMA] = x[4]
-            out[O_LON], out[O_LAT] = x[1], x[2]
+            _end_here(out, x, s_cur, t, re)
             ok = 1.0 if passed else 0.0
             break
         if (e >= ef and not to_pass) or t >= pc[Q_TMAX] or x[0] - re < 0.0:
@@ -308,12 +315,7 @@ def predict_one(x0, tlon, tlat, sign0, sigma0, alpha_f, kL, kD, pc, out, hold_si
                 out[O_LAT] = lat_prev + w * (x[2] - lat_prev)
                 ok = 1.0
             else:
-                out[O_S] = s_cur
-                out[O_H] = x[0] - re
-                out[O_V] = x[3]
-                out[O_T] = t
-                out[O_GAMMA] = x[4]
-                out[O_LON], out[O_LAT] = x[1], x[2]
+                _end_here(out, x, s_cur, t, re)
                 ok = 1.0 if e >= ef else 0.0
             break
         lift, drag, rho = _aero(x[0], x[3], alp, kL, kD, pc)
