@@ -12,7 +12,7 @@ import pytest
 from hgg.baselines.npc import NPCConfig, NPCController
 from hgg.baselines.npc import corrector as co
 from hgg.baselines.npc import predictor as pr
-from hgg.baselines.npc.config import predictor_constants
+from hgg.baselines.npc.config import EVERY_CYCLE, predictor_constants
 from hgg.evaluation.chunk import run_chunk
 from hgg.model.scenarios import get_scenario
 
@@ -94,10 +94,11 @@ def test_npc_flies_a_short_icv_set_to_metres() -> None:
 
 
 def test_newton_law_beats_the_reversal_law_on_ideal() -> None:
-    """On Ideal the reversal law (reachable by config) misses by about 107 m at closest
-    approach; the Newton law by under 5 m, with the altitude within 20 m."""
+    """On Ideal the reversal law (reachable by config, with the every-cycle corrector it
+    was flown with) misses by about 107 m at closest approach; the Newton law by under 5 m,
+    with the altitude within 20 m."""
     old = NPCConfig(terminal_law="reversal", cycle_in_terminal=False, predict_to_pass=False,
-                    dt_terminal_s=2.0)
+                    dt_terminal_s=2.0, **EVERY_CYCLE)
     r_old = run_chunk(NPCController(old), "Ideal", 0, 1)[0]
     r_new = run_chunk(NPCController(), "Ideal", 0, 1)[0]
     assert r_old["miss_closest_m"] > 50.0

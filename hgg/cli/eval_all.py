@@ -6,8 +6,9 @@ results are summed up on the terminal.
 
 The policy is the shipped one, or ``--model``; 5000 episodes each by default. The LQR runs
 when its controller is importable and ``--no-lqr`` is not given; the NPC unless ``--no-npc``
-is given, ``--npc-episodes`` each (default 1000: the NPC costs about 0.1 s of CPU per
-episode). ``--page`` also writes the results page.
+is given, ``--npc-episodes`` each (default 1000). The route rows beyond the paper fly
+``--route-episodes`` each (default 2000, the route targets' protocol; the NPC at most its own
+count) unless ``--no-routes`` is given. ``--page`` also writes the results page.
 """
 
 from __future__ import annotations
@@ -39,6 +40,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="skip the route rows beyond the paper (hgg.experiments.routes)")
     p.add_argument("--npc-episodes", type=int, default=1000,
                    help="episodes per scenario for the NPC (at most --episodes)")
+    p.add_argument("--route-episodes", type=int, default=2000,
+                   help="episodes per route row for the policies (at most --episodes; 2000, "
+                        "the protocol of the route targets); the NPC flies "
+                        "min(--npc-episodes, this)")
     p.add_argument("--logdir", default=None,
                    help="learning curves for Figs. 4-5: a CSV or TensorBoard run (default: the "
                         "model's own, see hgg.results.figures.learning_log_for); 'none' skips them")
@@ -80,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
     npc_spec = None if args.no_npc else check_controller_choice("npc", None)
     if npc_spec is not None:
         checks.int_range("--npc-episodes", args.npc_episodes, 1)
+    if not args.no_routes:
+        checks.int_range("--route-episodes", args.route_episodes, 1)
     policy = Flown(build_checked(spec), spec)
     lqr = Flown(build_checked(lqr_spec), lqr_spec) if lqr_spec is not None else None
     npc = Flown(build_checked(npc_spec), npc_spec) if npc_spec is not None else None
@@ -91,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     got = evaluate_all(out, policy, lqr, npc, args.episodes,
                        min(args.npc_episodes, args.episodes), args.seed, logdir,
                        routes=not args.no_routes,
+                       route_episodes=min(args.route_episodes, args.episodes),
                        **eval_kwargs(args))
     if args.page:
         page.render_page(out, args.page, got=got)

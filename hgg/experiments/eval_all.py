@@ -45,7 +45,8 @@ class Flown(NamedTuple):
 
 def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                  npc: Flown | None, episodes: int, npc_episodes: int, seed: int,
-                 logdir: str | None, routes: bool = True, **engine: Any) -> dict[str, Any]:
+                 logdir: str | None, routes: bool = True, route_episodes: int = 2000,
+                 **engine: Any) -> dict[str, Any]:
     """Fly every controller, write the tables and figures, commit ``out`` as one folder.
 
     Args:
@@ -60,6 +61,8 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
             leave those figures out.
         routes: also fly the route rows (:mod:`hgg.experiments.routes`) into ``out/routes``
             (the NPC too, ``npc_episodes`` each, when it is given).
+        route_episodes: episodes per route row for the policies (2000: the route targets'
+            protocol); the NPC flies ``min(npc_episodes, route_episodes)``.
         **engine: :func:`hgg.evaluation.engine.evaluate` options (workers, backend,
             progress, chunk_size, ray_address).
 
@@ -83,8 +86,9 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                             staged=False, **engine)
         if routes:
             flyers = route_controllers(
-                policy.controller, policy.spec, episodes,
-                None if npc is None else (npc.controller, npc.spec), npc_episodes)
+                policy.controller, policy.spec, route_episodes,
+                None if npc is None else (npc.controller, npc.spec),
+                min(npc_episodes, route_episodes))
             fly_routes(folder.path / "routes", flyers, seed, **engine)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)

@@ -145,8 +145,8 @@ class NPCConfig:
     reuse_slope: bool = True
     alpha_tol_m: float = 50.0
     alpha_every: int = 3
-    replan_every: int = 8
-    replan_far_s: float = 300.0
+    replan_every: int = 16
+    replan_far_s: float = 200.0
     skip_restarted: bool = True
     parallel: bool = False
 
