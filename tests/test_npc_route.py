@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from hgg.baselines.npc import NPCController, NPCRefusedError
@@ -86,3 +87,63 @@ def test_the_npc_flies_through_the_waypoint_gate():
     s = get_scenario("Lateral-10%")
     rows = run_chunk(NPCController(), s, 0, 2, seed=5)
     assert [r["waypoints_passed"] for r in rows] == [1, 1]
+
+
+class _ZoneSim:
+    """The parts of a simulator :func:`avoid_zones` reads: zones in ``P``, the Earth's radius."""
+
+    def __init__(self, zones: list[tuple[float, float, float]]) -> None:
+        self.P = np.zeros((1, kn.NP))
+        self.P[0, kn.P_NZONE] = len(zones)
+        for z, (lon, lat, radius) in enumerate(zones):
+            o = kn.P_ZONE0 + kn.ZONE_COLS * z
+            self.P[0, o:o + 3] = kn.unit_vector(lon, lat)
+            self.P[0, o + 3] = radius / RE
+        self.scenario = get_scenario("NFZ-1")
+
+
+def _avoid(zones, lon=0.0, sign=1.0, held=None, lookahead=2000.0e3):
+    """avoid_zones for one vehicle on the equator at ``lon`` heading east (psi = 0)."""
+    from hgg.baselines.npc.route import avoid_zones
+
+    x = np.zeros((1, 8))
+    x[0, 1] = lon
+    held = np.array([[-1.0, 0.0]]) if held is None else held
+    out = avoid_zones(x, _ZoneSim(zones), np.array([sign]), np.array([True]), lookahead,
+                      50.0e3, held)
+    return float(out[0]), held
+
+
+def test_keep_out_turns_away_from_a_zone_ahead_and_holds_until_abeam():
+    """Heading east on the equator: a zone 1000 km ahead and 100 km north of the track is
+    in the way (radius 300 km), so the bank turns right (-1), away from it; one south turns
+    left (+1). The turn is held while the zone is ahead, even once the heading would clear
+    it, and released once it is abeam."""
+    d = 1000.0e3 / RE
+    north = [(d, 100.0e3 / RE, 300.0e3)]
+    s, held = _avoid(north, sign=1.0)
+    assert s == -1.0 and held[0, 0] == 0 and held[0, 1] == -1.0
+    assert _avoid([(d, -100.0e3 / RE, 300.0e3)], sign=-1.0)[0] == 1.0
+    # held: the same zone, now 500 km off the track (it would not be in the way any more)
+    far_off = [(d, 500.0e3 / RE, 300.0e3)]
+    assert _avoid(far_off, sign=1.0, held=held.copy())[0] == -1.0
+    assert _avoid(far_off, sign=1.0)[0] == 1.0  # not held: left as the corridor chose
+    # abeam (the centre no longer ahead): released, the corridor's sign again
+    s, h = _avoid(north, lon=d + 0.01, sign=1.0, held=held.copy())
+    assert s == 1.0 and h[0, 0] == -1.0
+
+
+def test_keep_out_leaves_zones_behind_beyond_reach_or_far_ahead_alone():
+    d = 1000.0e3 / RE
+    assert _avoid([(-d, 0.0, 300.0e3)], sign=1.0)[0] == 1.0  # behind
+    assert _avoid([(d, 400.0e3 / RE, 300.0e3)], sign=1.0)[0] == 1.0  # 50 km beyond reach
+    assert _avoid([(d, 0.0, 300.0e3)], sign=1.0, lookahead=900.0e3)[0] == 1.0  # too far ahead
+
+
+def test_keep_out_changes_no_flight_without_zones():
+    """Optim has no zones: the rule on and off fly the same episodes, byte for byte."""
+    from hgg.baselines.npc import NPCConfig
+
+    on = run_chunk(NPCController(), "Optim", 0, 2)
+    off = run_chunk(NPCController(NPCConfig(zone_lookahead_m=0.0)), "Optim", 0, 2)
+    assert pd.DataFrame(on).equals(pd.DataFrame(off))  # NaN route columns compare equal

@@ -98,6 +98,10 @@ class NPCConfig:
             [s], an episode is corrected only every ``replan_every``-th guidance cycle and
             flies its planned energy profile in between (1: every cycle); a new target (a
             divert) is re-planned at once.
+        zone_lookahead_m, zone_buffer_m: the keep-out rule of
+            :func:`hgg.baselines.npc.route.avoid_zones`: the bank turns away from a no-fly
+            zone that the present great circle meets within ``zone_lookahead_m`` [m] of
+            flight, nearer than its radius plus ``zone_buffer_m`` [m] (lookahead 0: off).
         skip_restarted: in an evaluation env (which restarts ended rows on the nominal
             episode and ignores them), do not fly the restarted rows.
         parallel: run the corrector on numba's threads.
@@ -147,6 +151,8 @@ class NPCConfig:
     alpha_every: int = 3
     replan_every: int = 16
     replan_far_s: float = 200.0
+    zone_lookahead_m: float = 2000.0e3
+    zone_buffer_m: float = 50.0e3
     skip_restarted: bool = True
     parallel: bool = False
 

@@ -44,7 +44,7 @@ from hgg.baselines.npc import predictor as pr
 from hgg.baselines.npc.config import NPCConfig, predictor_constants
 from hgg.baselines.npc.filters import update_filters
 from hgg.baselines.npc.navigation import NavFilter
-from hgg.baselines.npc.route import steering_targets
+from hgg.baselines.npc.route import avoid_zones, steering_targets
 from hgg.common.errors import ModelRefusedError
 from hgg.core._jit import jit
 from hgg.core.geometry import destination, reference_speed
@@ -160,6 +160,8 @@ class NPCController:
         self.dhda = np.zeros(n)
         self.ncorr = np.zeros(n, dtype=np.int64)
         self.since = np.zeros(n, dtype=np.int64)
+        self.avoiding = np.zeros((n, 2))  # zone avoided (-1: none) and the sign held
+        self.avoiding[:, 0] = -1.0
         self.t_plan = np.zeros(n)
         self.tgt_plan = np.zeros((n, 3))  # target in force and next waypoint at the plan
         self.steps = 0
@@ -283,6 +285,10 @@ class NPCController:
         fly = self.flying
         self._filter(x, t, fly)
         psi_err, cor, terminal, frozen = self._lateral(x, tgt, fly)
+        if self.cfg.zone_lookahead_m > 0.0:
+            self.sign = avoid_zones(x, sim, self.sign, fly & ~terminal,
+                                    self.cfg.zone_lookahead_m, self.cfg.zone_buffer_m,
+                                    self.avoiding)
         npred = self._correct(x, tgt, t, fly, terminal, frozen)
         # 5. commands
         self._rates = sim.X[:, [kn.S_DSIGMA, kn.S_DALPHA]]
@@ -450,6 +456,7 @@ class NPCController:
         self.since[idx] = 0
         self.sign[idx] = 0.0  # set from the heading error below
         self.started[idx] = True
+        self.avoiding[idx, 0], self.avoiding[idx, 1] = -1.0, 0.0
         if self.nav is not None:
             self.nav.begin(idx)
 
