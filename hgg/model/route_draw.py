@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -33,7 +34,7 @@ from hgg.core.zones import NoFlyZone, check_zones, plan_route
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
 
-__all__ = ["episode_route", "glide_bound_m", "offset_point"]
+__all__ = ["episode_route", "glide_bound_m", "glide_reach_m", "offset_point"]
 
 
 def offset_point(lon0: float, lat0: float, tlon: float, tlat: float, frac: float,
@@ -57,27 +58,43 @@ def glide_bound_m(s: Scenario) -> float:
     """Longest ground track the nominal glider flies from the nominal altitude, speed and
     flight-path angle [m], on the most favourable heading.
 
-    Wings level, the angle of attack held as the vehicle requires during the thermal phase
-    and at maximum lift-to-drag ratio after it, due east from the equator (where the Earth's
-    rotation helps most), ground distance summed until the target speed or the mission's
-    time limit. A route longer than this is out of the glider's reach from any start; a
-    shorter one may still be too long on a less favourable heading (the guidance then
-    fails in flight, and the results say so).
+    :func:`glide_reach_m` due east from the equator (where the Earth's rotation helps most). A
+    route longer than this is out of the glider's reach from any start; a shorter one may
+    still be too long on a less favourable heading (the guidance then fails in flight, and the
+    results say so).
     """
     from hgg.model.randomisation import nominal_episode  # the episode module imports this one
 
     ep = nominal_episode(s.replace(waypoints_deg=(), zones_deg=(), lateral_at=(), zone_count=0))
+    x0 = list(ep.state0)
+    x0[kn.S_PHI], x0[kn.S_PSI] = 0.0, 0.0
+    return glide_reach_m(s, x0, ep.mass_kg, ep.area_m2)
+
+
+def glide_reach_m(s: Scenario, state0: Sequence[float], mass_kg: float, area_m2: float) -> float:
+    """Ground track the nominal glider flies from ``state0`` wings level [m].
+
+    The angle of attack is held as the vehicle requires during the thermal phase and at the
+    maximum lift-to-drag ratio after it; the ground distance is summed until the target
+    speed, the ground or the mission's time limit. It is the usual estimate of the glide's
+    maximum range on the start's own heading (Earth rotation included): a target much
+    farther than this along that heading is out of reach.
+
+    Args:
+        s: the scenario (its vehicle, Earth and mission; the nominal model).
+        state0: the start (R, theta, phi, V, gamma, psi, alpha, sigma) [m, rad, m/s].
+        mass_kg, area_m2: vehicle mass [kg] and reference area [m^2].
+    """
     c = kn.scenario_constants(s)
     p = np.zeros(kn.NP)
-    p[kn.P_MASS], p[kn.P_AREA] = ep.mass_kg, ep.area_m2
+    p[kn.P_MASS], p[kn.P_AREA] = mass_kg, area_m2
     p[kn.P_CL_SCALE] = p[kn.P_CD_SCALE] = p[kn.P_RHO_SCALE] = 1.0
     v = s.vehicle
     aoa = np.radians(np.linspace(v.aoa_limits_deg[0], v.aoa_limits_deg[1], 4001))
     cl, cd = coefficients(aoa, *v.lift_coeffs, *v.drag_coeffs)  # Eqs. 6-7
     best = float(aoa[int(np.argmax(cl / cd))])
     x = np.zeros(kn.NX)
-    x[:8] = ep.state0
-    x[kn.S_PHI], x[kn.S_PSI] = 0.0, 0.0
+    x[:8] = state0
     re, dt, t, dist = s.earth.radius_m, 5.0, 0.0, 0.0
     while (x[kn.S_V] > s.mission.target_speed_mps and x[kn.S_R] > re
            and t < s.mission.max_time_s):
