@@ -125,6 +125,27 @@ def test_a_user_file_in_hggs_way_is_kept_aside(tmp_path):
     assert (out / "episodes.csv.orig").read_text() == "old"
 
 
+def test_another_commands_results_inside_are_kept(tmp_path):
+    """``make robustness`` writes results/robustness (its own manifest) inside the folder
+    ``make eval-all`` replaces as a whole; a new eval-all replaces its own files only."""
+    out = tmp_path / "results"
+    with ResultsFolder(out) as f:
+        (f.path / "tables").mkdir()
+        (f.path / "tables" / "table7.md").write_text("old")
+        f.commit({})
+    with ResultsFolder(out / "robustness") as f:  # the sweep's folder, its own run
+        (f.path / "curves.csv").write_text("sweep")
+        f.commit({})
+    with ResultsFolder(out) as f:
+        (f.path / "tables").mkdir()
+        (f.path / "tables" / "table7.md").write_text("new")
+        f.commit({})
+    assert (out / "tables" / "table7.md").read_text() == "new"
+    assert (out / "robustness" / "curves.csv").read_text() == "sweep"
+    assert json.loads((out / "robustness" / "provenance.json").read_text())["files"] == \
+        ["curves.csv", "provenance.json"]
+
+
 @pytest.mark.parametrize("exchange", [True, False])
 def test_both_swap_methods(tmp_path, monkeypatch, exchange):
     if not exchange:

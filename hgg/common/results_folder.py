@@ -65,14 +65,18 @@ def _safe_relative(name: Any) -> bool:
 def hgg_files(folder: str | os.PathLike[str], *, all_if_unmarked: bool = False) -> set[str]:
     """The files under ``folder`` that hgg wrote, as paths relative to it.
 
-    They are the files named by the manifests of the ``provenance.json`` files in the tree.
-    A folder whose top level has no manifest was written by an older hgg (or by hand): then
-    files with the names hgg writes count as hgg's, or every file with ``all_if_unmarked``
-    (a staging folder, which only hgg writes into).
+    With a manifest at the top (``folder/provenance.json``) they are the files it names: what
+    the run that made the folder wrote. Another command's results kept inside it (``hgg sweep``
+    into ``results/robustness`` beside ``make eval-all``'s ``results/``) carry manifests of
+    their own that the top one does not name, and are not the folder's to replace. Without a
+    top manifest, the files named by the manifests in the tree count; a folder with none was
+    written by an older hgg (or by hand): then files with the names hgg writes count as
+    hgg's, or every file with ``all_if_unmarked`` (a staging folder, which only hgg writes
+    into).
     """
     root = Path(folder)
     owned: set[str] = set()
-    top = False
+    top: set[str] | None = None
     for prov in root.rglob(PROVENANCE_NAME):
         try:
             rec = json.loads(prov.read_text(encoding="utf-8"))
@@ -81,15 +85,18 @@ def hgg_files(folder: str | os.PathLike[str], *, all_if_unmarked: bool = False) 
         files = rec.get(MANIFEST_KEY) if isinstance(rec, dict) else None
         if not isinstance(files, list):
             continue
-        top = top or prov.parent == root
         base = prov.parent.relative_to(root)
-        owned.update((base / f).as_posix() for f in files if _safe_relative(f))
+        named = {(base / f).as_posix() for f in files if _safe_relative(f)}
+        if prov.parent == root:
+            top = named
+        owned.update(named)
     present = set(list_files(root))
-    if not top:
-        if all_if_unmarked:
-            return present
-        owned.update(f for f in present
-                     if any(fnmatch.fnmatch(Path(f).name, pat) for pat in _LEGACY_NAMES))
+    if top is not None:
+        return top & present
+    if all_if_unmarked:
+        return present
+    owned.update(f for f in present
+                 if any(fnmatch.fnmatch(Path(f).name, pat) for pat in _LEGACY_NAMES))
     return owned & present
 
 
