@@ -50,6 +50,9 @@ BAR_FIGURES: tuple[Figure, ...] = (
 ADVICE = ("what to try: train another seed (make train SEED=N), or run the recipe on several "
           "seeds (make study) and keep the best by the validation rule; "
           "docs/training.md#how-to-reproduce-it says what to expect off the project's VM")
+#: added when the arrival speed misses: the recipe of round 28 learns it on every seed studied
+SPEED_ADVICE = ("for the arrival speed, zoo_configs/ablations/r28_range_spread.yml learned it on "
+                "all eight seeds studied (20-36 m/s; docs/rounds/round28.md)")
 
 
 @dataclass(frozen=True)
@@ -122,8 +125,11 @@ def verdict(check: Mapping[str, Any] | None, scenario: str = "Optim") -> dict[st
     where = (f"the kept check ({int(check.get('episodes', 0))} Optim episodes on check seeds, "
              f"step {int(check.get('timesteps', 0)):,})")
     if misses:
+        advice = ADVICE
+        if any(m.label == "mean abs(V err)" for m in misses):
+            advice += f"; {SPEED_ADVICE}"
         line = (f"verdict: {where} misses the paper's Optim bar: "
-                + "; ".join(m.text() for m in misses) + f". {ADVICE}")
+                + "; ".join(m.text() for m in misses) + f". {advice}")
     else:
         line = f"verdict: {where} meets the paper's Optim bar, arrival speed included"
     return {
