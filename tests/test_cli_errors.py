@@ -69,6 +69,8 @@ EVAL_CASES = [
     (["--controller", "no_such_module_x:make"], "cannot import module 'no_such_module_x'"),
     (["--controller", "test_evaluate:nothing_here"], "has no callable 'nothing_here'"),
     (["--bogus"], "unrecognized arguments: --bogus"),
+    # not a prefix of --scenarios: a repeated one would silently keep only the last
+    (["--scenario", "Optim"], "unrecognized arguments: --scenario Optim"),
     (["--backend", "mpi"], "argument --backend: invalid choice: 'mpi'"),
 ]
 

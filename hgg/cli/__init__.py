@@ -143,7 +143,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with _sigterm_unwinds():
             module = importlib.import_module(COMMANDS[name][0])
-            cmd_parser = _OneLineParser(prog=prog, description=COMMANDS[name][1])
+            # no prefix matching: "--scenario X" would otherwise be taken as "--scenarios X",
+            # and a second one would silently replace the first
+            cmd_parser = _OneLineParser(prog=prog, description=COMMANDS[name][1],
+                                        allow_abbrev=False)
             module.add_arguments(cmd_parser)
             args = cmd_parser.parse_args(argv[1:])
             return int(module.run(args) or 0)
