@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from hgg.core.geometry import destination
+from hgg.core.geometry import destination, east_north, unit_vector
 from hgg.core.routes import route_guidance
 from hgg.model import kernel as kn
 from hgg.model.kernel_route import remaining_waypoints
@@ -99,10 +99,9 @@ def avoid_zones(x: np.ndarray, sim: Any, sign: np.ndarray, active: np.ndarray,
         return sign
     re = sim.scenario.earth.radius_m
     lon, lat, psi = x[rows, 1], x[rows, 2], x[rows, 5]
-    cl, sl, co, so = np.cos(lat), np.sin(lat), np.cos(lon), np.sin(lon)
-    r = np.column_stack([cl * co, cl * so, sl])
-    east = np.column_stack([-so, co, np.zeros_like(co)])
-    north = np.column_stack([-sl * co, -sl * so, cl])
+    r = np.column_stack(unit_vector(lon, lat))
+    en = east_north(lon, lat)
+    east, north = np.column_stack(en[:3]), np.column_stack(en[3:])
     fwd = np.cos(psi)[:, None] * east + np.sin(psi)[:, None] * north
     left = np.cross(r, fwd)  # normal of the present great circle, on the left of travel
     out = sign.copy()
