@@ -122,7 +122,8 @@ def test_scenario_for_gives_a_policy_its_own_frame():
     assert s.simulation.velocity_error_frame == "track" and s.actuator.lag_s == 2.0
     assert scenario_for(_Stub(), "Short") == get_scenario("Short")  # LQR, NPC: as it is
     assert observation_settings(Scenario()) == {"velocity_error_frame": "enu",
-                                                "rotation_inputs": False, "mirror_frame": False}
+                                                "rotation_inputs": False, "mirror_frame": False,
+                                                "vref_through_start": False}
 
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
@@ -163,7 +164,8 @@ def test_an_exported_policy_keeps_its_frame(tmp_path):
     )
 
     model = _tiny_model("track")
-    full = TRACK | {"rotation_inputs": False, "mirror_frame": False}
+    full = TRACK | {"rotation_inputs": False, "mirror_frame": False,
+                    "vref_through_start": False}
     assert controller_for_model(model).observation == full
     out = export_policy(model, None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())

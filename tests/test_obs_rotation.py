@@ -113,7 +113,8 @@ def test_a_12_input_policy_exports_loads_and_flies(tmp_path):
     over = ROT | {"velocity_error_frame": "track"}
     out = export_policy(_tiny_model(over), None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())
-    assert meta["obs_dim"] == 12 and meta["observation"] == over | {"mirror_frame": False}
+    assert meta["obs_dim"] == 12 and meta["observation"] == over | {"mirror_frame": False,
+                                                                 "vref_through_start": False}
     pol = load_policy(out)
     assert pol.obs_dim == 12
     check_controller(pol)

@@ -58,7 +58,8 @@ __all__ = [
     "LOAD_MAX_MPS2",
 ]
 
-OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs", "mirror_frame")
+OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs", "mirror_frame",
+                      "vref_through_start")
 """Scenario fields that change what the observation (and, for ``mirror_frame``, the bank
 command) means rather than the flight: a policy must fly every scenario with the values it was
 trained with."""
@@ -119,6 +120,11 @@ class Scenario:
             not (self.route.active and self.mission.vref_profile),
             "Mission.vref_profile cannot be combined with a route (Scenario.route): the "
             "tabulated reference follows the great circle",
+        )
+        check(
+            not (self.route.active and self.mission.vref_through_start),
+            "Mission.vref_through_start cannot be combined with a route (Scenario.route): it "
+            "scales the profile by the great-circle range at the start, not the route's length",
         )
 
     def replace(self, **overrides: Any) -> Scenario:

@@ -145,6 +145,14 @@ class Mission:
             :mod:`hgg.experiments.tracking`) whose speed, flight-path angle and heading offset, tabulated
             against range to go, replace the reference velocity field (the adaptive tracking
             controller of Sec. V.C).
+        vref_through_start: scale Eq. 18a's profile so that it passes through the episode's
+            start, V_ref(d0) = V0 at the initial range d0: V_init in Eq. 18a becomes
+            V_targ + (V0 - V_targ) / (1 - exp(-d0 / tau)). The paper's profile (False) starts
+            (V0 - V_targ) exp(-d0 / tau) below V0: 109 m/s at 8000 km, 231 m/s at 6500 km,
+            so the shorter the flight, the harder the field asks for a slow-down in its
+            first minutes, while the angle of attack is still held at 40 deg. Not in the
+            paper; it changes what the velocity-field error means, so a policy carries it.
+            Not with a route or a tabulated ``vref_profile``.
     """
 
     range_m: float = 8000.0e3
@@ -163,6 +171,7 @@ class Mission:
     vref_tau_m: float = 2000.0e3
     max_time_s: float = 4000.0
     vref_profile: str = ""
+    vref_through_start: bool = False
 
     def __post_init__(self) -> None:
         check_finite(self)
@@ -186,6 +195,11 @@ class Mission:
         check(self.vref_tau_m > 0, "Mission.vref_tau_m must be positive")
         check(0 < self.max_time_s < math.inf, "Mission.max_time_s must be positive and finite")
         check(isinstance(self.vref_profile, str), "Mission.vref_profile must be a path or ''")
+        check(isinstance(self.vref_through_start, bool),
+               f"Mission.vref_through_start must be true or false, got {self.vref_through_start!r}")
+        check(not (self.vref_through_start and self.vref_profile),
+               "Mission.vref_through_start cannot be combined with Mission.vref_profile: the "
+               "tabulated profile replaces Eq. 18a")
 
 
 for _cls in (Earth, Vehicle, Actuator, Mission):

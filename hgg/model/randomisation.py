@@ -49,7 +49,8 @@ class Episode:
         target_lon, target_lat: target ground point [rad].
         divert_lon, divert_lat: target after the divert [rad].
         divert_time_s: flight time of the divert; ``inf`` for none [s].
-        v_init: initial speed used by the reference speed profile, Eq. 18a [m/s].
+        v_init: V_init of the reference speed profile, Eq. 18a: the initial speed, or with
+            ``Mission.vref_through_start`` the value that puts V_ref(d0) at it [m/s].
         mass_kg, area_m2: vehicle mass [kg] and reference area [m^2] this episode.
         lift_scale, drag_scale, density_scale: model factors (1 + variation) [-].
         gain_bank, gain_aoa: actuator gains, (1 + failure bias) for a failed actuator, else 1.
@@ -119,9 +120,15 @@ def _place(
     psi = float(reference_heading(lon, lat, tlon, tlat)) + herr_deg * D2R
     alpha = s.vehicle.aoa_hold_deg * D2R
     state0 = (re + alt, lon, lat, speed, fpa_deg * D2R, psi, alpha, 0.0)
+    m = s.mission
+    v_init = speed
+    if m.vref_through_start:
+        # V_init of Eq. 18a such that V_ref(range_m) = speed (Mission.vref_through_start).
+        v_init = m.target_speed_mps + (speed - m.target_speed_mps) / (
+            1.0 - math.exp(-range_m / m.vref_tau_m))
     return dict(
         state0=state0, target_lon=tlon, target_lat=tlat, divert_lon=tlon, divert_lat=tlat,
-        v_init=speed,
+        v_init=v_init,
     )
 
 

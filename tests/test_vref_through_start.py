@@ -1,0 +1,63 @@
+"""Mission.vref_through_start: Eq. 18a's speed profile scaled to pass through the start."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from hgg.core.geometry import reference_speed
+from hgg.model.params import ParameterError, apply_overrides
+from hgg.model.randomisation import sample_episode
+from hgg.model.scenarios import get_scenario
+
+ON = {"vref_through_start": True}
+
+
+@pytest.mark.parametrize("name", ["Optim", "Short"])
+def test_the_profile_starts_at_the_initial_speed(name):
+    s = apply_overrides(get_scenario(name), {**ON, "range_spread_m": (-1.0e6, 1.0e6)})
+    m = s.mission
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        ep = sample_episode(rng, s)
+        lon, lat = ep.state0[1], ep.state0[2]
+        # the initial range by hand (haversine), not by the code under test
+        dlon, dlat = ep.target_lon - lon, ep.target_lat - lat
+        a = math.sin(dlat / 2) ** 2 + math.cos(lat) * math.cos(ep.target_lat) * math.sin(dlon / 2) ** 2
+        d = 2 * s.earth.radius_m * math.asin(math.sqrt(a))
+        v0 = ep.state0[3]
+        assert reference_speed(d, ep.v_init, m.target_speed_mps, m.vref_tau_m) == pytest.approx(
+            v0, rel=1e-9)
+        # and the scaling is the hand-derived one
+        want = m.target_speed_mps + (v0 - m.target_speed_mps) / (1 - math.exp(-d / m.vref_tau_m))
+        assert ep.v_init == pytest.approx(want, rel=1e-9)
+
+
+def test_off_by_default_and_the_paper_profile_starts_below_the_initial_speed():
+    s = get_scenario("Short")
+    ep = sample_episode(np.random.default_rng(0), s)
+    m = s.mission
+    assert not m.vref_through_start and ep.v_init == ep.state0[3]
+    # Eq. 18a at the 6500 km start: (V0 - V_targ) exp(-d0 / tau) below V0, about 231 m/s
+    gap = ep.state0[3] - reference_speed(6500e3, ep.v_init, m.target_speed_mps, m.vref_tau_m)
+    assert gap == pytest.approx((ep.state0[3] - 1500.0) * math.exp(-3.25), rel=1e-9)
+    assert 225 < gap < 236
+
+
+def test_only_the_reference_changes():
+    """Same seed, same draws: the flight differs only through what the field says."""
+    plain = sample_episode(np.random.default_rng(5), get_scenario("Optim"))
+    scaled = sample_episode(np.random.default_rng(5), apply_overrides(get_scenario("Optim"), ON))
+    assert plain.state0 == scaled.state0 and plain.target_lon == scaled.target_lon
+    assert scaled.v_init > plain.v_init
+
+
+def test_refused_with_a_route_or_a_tabulated_profile():
+    with pytest.raises(ParameterError, match="vref_through_start"):
+        apply_overrides(get_scenario("Lateral-10%"), ON)
+    with pytest.raises(ParameterError, match="vref_through_start"):
+        apply_overrides(get_scenario("Optim"), {**ON, "vref_profile": "x.npz"})
+    with pytest.raises(ParameterError, match="true/false"):
+        apply_overrides(get_scenario("Optim"), {"vref_through_start": 1})
