@@ -219,7 +219,8 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     out, page = tmp_path / "results", tmp_path / "docs" / "results.md"
     rc = cli_main(["eval-all", "--episodes", "2", "--out", str(out), "--page", str(page),
                    "--no-progress", "--logdir", "none"])
-    assert rc == 0 and built == ["policy", "lqr", "npc"]
+    # the route policy (models/ppo_lstm_routes) is built last, for the route rows
+    assert rc == 0 and built == ["policy", "lqr", "npc", "policy"]
     pol = pd.read_csv(out / "policy" / "episodes.csv")
     assert set(pd.read_csv(out / "npc" / "episodes.csv").scenario) == set(pol.scenario)
     assert list(dict.fromkeys(pol.scenario))[:10] == list(ev.TEST_SCENARIOS)
@@ -233,14 +234,21 @@ def test_eval_all_and_eval_lqr_end_to_end(tmp_path, monkeypatch):
     assert not Path(drawn[0]).exists()
     for label in ("policy", "lqr"):
         assert (out / label / "trajectory.csv").exists()
-    # beyond the paper: the route rows, flown by the paper policy and by the NPC
-    for label in ("paper policy", "NPC"):
+    # beyond the paper: the route rows, flown by the paper policy, the route policy and the
+    # NPC; the route policy flies Table 7's rows too, shown beside the paper policy's
+    for label in ("paper policy", "route policy", "NPC"):
         routed = pd.read_csv(out / "routes" / label / "episodes.csv")
-        assert set(routed.scenario) == set(ev.ROUTE_SCENARIOS)
+        extra = set(ev.TEST_SCENARIOS) if label == "route policy" else set()
+        assert set(routed.scenario) == set(ev.ROUTE_SCENARIOS) | extra
+    side = pd.read_csv(out / "routes" / "table7.csv")
+    assert list(dict.fromkeys(side.scenario)) == list(ev.TEST_SCENARIOS)
+    assert set(side.controller) == {"paper policy", "route policy"}
+    assert (side.episodes == 2).all()
     prov = json.loads((out / "provenance.json").read_text())
     assert "policy/episodes.csv" in prov["files"] and "tables/table7.md" in prov["files"]
     text = page.read_text()
     assert "## Table 7" in text and "## Table 10" in text and "hgg meta-RL" in text
+    assert "Table 7's rows flown by the route policy" in text
     # eval-lqr alone, reusing the policy's -E rows for the comparison
     rc = cli_main(["eval-lqr", "--episodes", "2", "--out", str(out), "--no-progress"])
     assert rc == 0

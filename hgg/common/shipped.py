@@ -18,6 +18,7 @@ __all__ = ["PACKAGE_DATA", "ROUTE_POLICY", "SHIPPED", "route_policy", "shipped_p
 SHIPPED: dict[str, tuple[str, ...]] = {
     "ppo_lstm_optim": ("*",),
     "ppo_lstm_wide": ("*",),  # beyond the paper's protocol: ranges of 6000-9500 km
+    "ppo_lstm_routes": ("*",),  # beyond the paper: routes, zones and the globe
     "lqr": ("*.npz",),
 }
 
@@ -42,7 +43,7 @@ def shipped_path(name: str) -> Path:
 
 
 ROUTE_POLICY = "ppo_lstm_routes"
-"""The shipped folder of the route policy (docs/routes.md), once one is shipped."""
+"""The shipped folder of the route policy (docs/routes.md)."""
 
 
 def route_policy() -> Path | None:

@@ -72,10 +72,15 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
     from hgg.results import figures, tables
 
     t0 = time.perf_counter()
+    # built (and so checked) before any flight: a bad route policy fails first, not last
+    flyers = route_controllers(
+        policy.controller, policy.spec, route_episodes,
+        None if npc is None else (npc.controller, npc.spec),
+        min(npc_episodes, route_episodes)) if routes else []
     with ResultsFolder(Path(out)) as folder:
-        evaluate_to_dir(policy.controller, policy.spec, list(POLICY_SCENARIOS), episodes, seed,
-                        folder.path / "policy", trajectory="Optim", label="policy",
-                        staged=False, **engine)
+        flown = evaluate_to_dir(policy.controller, policy.spec, list(POLICY_SCENARIOS),
+                                episodes, seed, folder.path / "policy", trajectory="Optim",
+                                label="policy", staged=False, **engine)
         if lqr is not None:
             evaluate_to_dir(lqr.controller, lqr.spec, list(LQR_SCENARIOS), episodes, seed,
                             folder.path / "lqr", trajectory="Optim-E", label="lqr",
@@ -85,11 +90,8 @@ def evaluate_all(out: str | os.PathLike[str], policy: Flown, lqr: Flown | None,
                             seed, folder.path / "npc", trajectory=None, label="npc",
                             staged=False, **engine)
         if routes:
-            flyers = route_controllers(
-                policy.controller, policy.spec, route_episodes,
-                None if npc is None else (npc.controller, npc.spec),
-                min(npc_episodes, route_episodes))
-            fly_routes(folder.path / "routes", flyers, seed, **engine)
+            fly_routes(folder.path / "routes", flyers, seed,
+                       beside={"paper policy": flown}, **engine)
         got = tables.build_tables(folder.path)
         figures.make_figures(folder.path, logdir=logdir, learning_curves=logdir is not None)
         folder.commit(provenance(label="eval-all", episodes_per_scenario=episodes,

@@ -5,7 +5,10 @@ Each controller flies the route test rows (:data:`hgg.model.scenarios.ROUTE_SCEN
 route policy, whose Table 7 figures stand beside the paper policy's). Then the route table
 (:func:`hgg.results.routes.route_table`) goes to ``OUT/routes.csv`` and ``OUT/routes.md``, and
 episode 0 of each route row is recorded per controller for the ground-track figure
-``OUT/ground_tracks.png``. ``hgg eval-all`` runs it into ``results/routes``; alone::
+``OUT/ground_tracks.png``. Table 7's rows of the controllers that flew them, and of those
+given as ``beside`` (eval-all's paper policy, flown already), go side by side on their
+common episodes to ``OUT/table7.csv`` and ``OUT/table7.md``. ``hgg eval-all`` runs it into
+``results/routes``; alone::
 
     python -m hgg.experiments.routes --out results/routes --episodes 2000
 """
@@ -14,7 +17,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -28,7 +31,7 @@ from hgg.evaluation.trajectory import record_trajectory
 from hgg.evaluation.writers import evaluate_to_dir
 from hgg.model.scenarios import ROUTE_SCENARIOS, TEST_SCENARIOS
 from hgg.results.route_figure import ground_tracks
-from hgg.results.routes import route_markdown, route_table
+from hgg.results.routes import route_markdown, route_table, table7_beside, table7_markdown
 
 __all__ = ["RouteFlown", "fly_routes", "main", "route_controllers"]
 
@@ -45,13 +48,15 @@ class RouteFlown(NamedTuple):
 
 
 def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
-               **engine: Any) -> pd.DataFrame:
+               beside: Mapping[str, pd.DataFrame] | None = None, **engine: Any) -> pd.DataFrame:
     """Fly every controller on the route rows, write the table and the figure into ``out``.
 
     Args:
         out: the folder (created; written straight into, the caller stages it).
         flown: the controllers.
         seed: the user seed S of :mod:`hgg.evaluation`.
+        beside: label -> ``episodes.csv`` frame of Table 7's rows flown elsewhere with the
+            same seed (shown beside the ``table7`` controllers' on their common episodes).
         **engine: :func:`hgg.evaluation.engine.evaluate` options.
 
     Returns:
@@ -76,6 +81,12 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
     pd.concat([t for runs in tracks.values() for t in runs]).to_csv(out / "tracks.csv",
                                                                      index=False)
     ground_tracks(tracks, out / "ground_tracks.png")
+    t7 = dict(beside or {}) | {f.label: frames[f.label] for f in flown if f.table7}
+    if any(f.table7 for f in flown):
+        common = min(f.episodes for f in flown if f.table7)
+        side = table7_beside(t7, list(TEST_SCENARIOS), common)
+        side.to_csv(out / "table7.csv", index=False)
+        (out / "table7.md").write_text(table7_markdown(side) + "\n")
     atomic_write_json(out / "provenance.json", provenance(
         label="routes", seed=seed, controllers={f.label: f.spec.kind for f in flown},
         episodes={f.label: f.episodes for f in flown},
@@ -85,14 +96,16 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
 
 def route_controllers(paper: Any, paper_spec: ControllerSpec, episodes: int,
                       npc: tuple[Any, ControllerSpec] | None = None,
-                      npc_episodes: int = 0) -> list[RouteFlown]:
-    """The controllers that fly the route rows: the paper policy (built already), the route
-    policy once one is shipped (it flies Table 7's rows too), ``episodes`` per scenario each;
-    and the NPC (built, with its spec) when given, ``npc_episodes`` per scenario."""
-    flown = [RouteFlown("paper policy", paper, paper_spec, episodes)]
+                      npc_episodes: int = 0, paper_table7: bool = False) -> list[RouteFlown]:
+    """The controllers that fly the route rows: the paper policy (built already; Table 7's
+    rows too with ``paper_table7`` while a route policy is shipped), the route policy once
+    one is shipped (it flies Table 7's rows too), ``episodes`` per scenario each; and the
+    NPC (built, with its spec) when given, ``npc_episodes`` per scenario."""
     routed = route_policy()
+    flown = [RouteFlown("paper policy", paper, paper_spec, episodes,
+                        table7=paper_table7 and routed is not None)]
     if routed is not None:
-        flown.append(RouteFlown("route policy", *_built("policy", str(routed)), episodes,
+        flown.append(RouteFlown("route policy", *_built("policy", str(routed.parent)), episodes,
                                 table7=True))
     if npc is not None and npc_episodes > 0:
         flown.append(RouteFlown("NPC", *npc, npc_episodes))
@@ -109,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     npc = _built("npc", None) if args.npc_episodes > 0 else None
-    flown = route_controllers(*_built("policy", None), args.episodes, npc, args.npc_episodes)
+    flown = route_controllers(*_built("policy", None), args.episodes, npc, args.npc_episodes,
+                              paper_table7=True)
     table = fly_routes(args.out, flown, args.seed, workers=args.workers, progress=False)
     print(route_markdown(table))
     return 0

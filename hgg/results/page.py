@@ -206,6 +206,11 @@ def _routes_section(results: Path, page: Path) -> list[str]:
     if not table.exists():
         return L + ["No route results in this results folder yet (`make eval-all`).", ""]
     L += [table.read_text().rstrip(), ""]
+    side = routes / "table7.md"
+    if side.exists():
+        L += ["Table 7's rows flown by the route policy (`models/ppo_lstm_routes/`) beside the "
+              "paper policy, on the same episodes (the first of each row's):", "",
+              side.read_text().rstrip(), ""]
     fig = routes / "ground_tracks.png"
     if fig.exists():
         cap = "Ground tracks of episode 0 of each route row: waypoints (diamonds), zones (red)"

@@ -15,8 +15,10 @@ import numpy as np
 import pandas as pd
 
 from hgg.results.stats import wilson
+from hgg.results.summary import accuracy_stats
 
-__all__ = ["ROUTE_TABLE_COLUMNS", "route_markdown", "route_table"]
+__all__ = ["ROUTE_TABLE_COLUMNS", "TABLE7_BESIDE_COLUMNS", "route_markdown", "route_table",
+           "table7_beside", "table7_markdown"]
 
 ROUTE_TABLE_COLUMNS: tuple[str, ...] = (
     "controller", "scenario", "episodes", "success_pct", "success_ci", "violation_pct",
@@ -105,4 +107,54 @@ def _fmt(col: str, v: object) -> str:
 def route_markdown(table: pd.DataFrame) -> str:
     """The route table as a markdown table, numbers rounded for reading."""
     shown = pd.DataFrame({_HEADERS[c]: [_fmt(c, v) for v in table[c]] for c in table.columns})
+    return shown.to_markdown(index=False, disable_numparse=True)
+
+
+TABLE7_BESIDE_COLUMNS: tuple[str, ...] = (
+    "scenario", "controller", "episodes", "success_pct", "success_ci", "violation_pct",
+    "miss_mean_m", "miss_max_m", "speed_mean_mps",
+)
+
+
+def table7_beside(frames: Mapping[str, pd.DataFrame], order: Sequence[str],
+                  episodes: int | None = None) -> pd.DataFrame:
+    """Table 7's rows flown by several controllers, row by row, on the same episodes.
+
+    Args:
+        frames: controller label -> its ``episodes.csv`` frame.
+        order: the scenarios, in order; those a frame lacks are skipped for it.
+        episodes: keep only episodes ``0 .. episodes-1`` of each scenario (episode k of a
+            scenario is the same flight whatever the count, so a 5000-episode run and a
+            2000-episode one compare on their common 2000); None keeps all.
+
+    Returns:
+        A frame with :data:`TABLE7_BESIDE_COLUMNS`, grouped by scenario.
+    """
+    stats = {}
+    for label, df in frames.items():
+        d = df[df["scenario"].isin(order)]
+        if episodes is not None:
+            d = d[d["episode"] < episodes]
+        if len(d):
+            stats[label] = accuracy_stats(d)
+    rows = []
+    for name in order:
+        for label, st in stats.items():
+            if name not in st.index:
+                continue
+            r = st.loc[name]
+            rows.append({
+                "scenario": name, "controller": label, "episodes": int(r["episodes"]),
+                "success_pct": r["success_pct"],
+                "success_ci": f"[{r['success_lo95']:.2f}, {r['success_hi95']:.2f}]",
+                "violation_pct": r["violation_pct"], "miss_mean_m": r["miss_mean"],
+                "miss_max_m": r["miss_max"], "speed_mean_mps": r["speed_mean"],
+            })
+    return pd.DataFrame(rows, columns=list(TABLE7_BESIDE_COLUMNS))
+
+
+def table7_markdown(table: pd.DataFrame) -> str:
+    """:func:`table7_beside` as a markdown table, numbers rounded for reading."""
+    heads = dict(_HEADERS, speed_mean_mps="Mean |V err| m/s")
+    shown = pd.DataFrame({heads[c]: [_fmt(c, v) for v in table[c]] for c in table.columns})
     return shown.to_markdown(index=False, disable_numparse=True)
