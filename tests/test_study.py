@@ -410,3 +410,42 @@ def test_stopping_one_study_does_not_stop_another_in_the_same_runs_folder(tmp_pa
     with pytest.raises(KeyboardInterrupt):
         job_entry(Job(str(cfg), 1), str(runs), 2, 0, None, None, stop_flag=str(mine))
     assert not (runs / "tiny" / "seed_1").exists()
+
+
+def test_checks_at_speed_share_counts_from_the_first_check_at_the_bar() -> None:
+    from hgg.experiments.study.jobs import checks_at_speed_pct
+
+    def c(bar: bool, v: float) -> dict:
+        return {"bar_met": bar, "speed_err_mean_mps": v}
+
+    # before the bar nothing counts; from it on, 2 of 4 within 44 m/s (44.0 itself is within)
+    checks = [c(False, 10.0), c(True, 90.0), c(False, 44.0), c(True, 30.0), c(True, 50.0)]
+    assert checks_at_speed_pct(checks) == 50.0
+    assert checks_at_speed_pct([c(False, 10.0)]) is None
+
+
+def test_recipe_choice_late_speed_key_before_validation() -> None:
+    from hgg.experiments.study import recipe_choice
+
+    rows = []
+    # both recipes: every seed at the bar and kept within 44 m/s; a's seed 1 had only its kept
+    # check fast (25 % of its late checks), b learnt the speed (worst 90 %) with a weaker
+    # validation; the late-speed key decides before validation
+    spec = {"a": [(100.0, 100.0), (25.0, 100.0)], "b": [(90.0, 99.5), (100.0, 99.6)]}
+    for cfg, seeds in spec.items():
+        for seed, (late, val) in enumerate(seeds):
+            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
+                                                        "bar_steps": 1e6}
+            rows.append(base | {"scenario": "Optim", "success_pct": 100.0,
+                                "check_speed_err_mps": 40.0, "checks_at_speed_pct": late})
+            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
+    df = pd.DataFrame(rows)
+    got = recipe_choice(df, ["a", "b"])
+    assert got["recipe"].tolist() == ["b", "a"]
+    assert got["worst_checks_at_speed_pct"].tolist() == [90.0, 25.0]
+    # a recipe lacking the figure on any seed: the key is left out for all, validation decides
+    df.loc[(df.config == "b") & (df.seed == 0), "checks_at_speed_pct"] = None
+    assert recipe_choice(df, ["a", "b"])["recipe"].tolist() == ["a", "b"]
+    # without the column at all, validation decides as before
+    assert recipe_choice(df.drop(columns=["checks_at_speed_pct"]),
+                         ["a", "b"])["recipe"].tolist() == ["a", "b"]

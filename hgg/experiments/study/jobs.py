@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -12,6 +12,7 @@ from typing import Any
 from callbacks.selection import OPTIM_BAR, PAPER_SPEED_ERR_MPS
 
 __all__ = ["STUDY_COLUMNS", "TARGETS", "Job", "JobsFailed", "NothingToReport", "Tally",
+           "checks_at_speed_pct",
            "failure_line", "finished_run", "job_dir", "parse_seeds", "run_folder"]
 
 STUDY_COLUMNS: tuple[str, ...] = (
@@ -22,7 +23,7 @@ STUDY_COLUMNS: tuple[str, ...] = (
     "speed_err_signed_mps", "success_lo95", "success_hi95",
     "bar_steps", "bar_wall_s", "run_steps", "run_wall_s",
     "violation_lo95", "violation_hi95", "cep50_m", "cep90_m", "alt_err_signed_m",
-    "check_speed_err_mps",
+    "check_speed_err_mps", "checks_at_speed_pct",
 )
 """Columns of ``study.csv``. ``train_steps`` and ``train_wall_s``: env steps and training
 wall time (checks excluded) up to the chosen policy; ``bar_*``: the same up to the first check
@@ -31,7 +32,10 @@ that cleared the Optim bar (:data:`callbacks.evaluation.OPTIM_BAR`; empty if non
 95 % intervals [%]; ``cep50_m``/``cep90_m``: radii holding 50 % and 90 % of the impacts in the
 target-centred North-East plane; ``*_signed_*``: signed mean errors (the bias);
 ``check_speed_err_mps``: mean |V err| of the chosen policy's own Optim check (check seeds,
-not the test's), which the rule's speed tier reads (empty in studies before round 7)."""
+not the test's), which the rule's speed tier reads (empty in studies before round 7);
+``checks_at_speed_pct``: of the run's checks from the first that cleared the Optim bar on,
+the share within the paper's mean |V err| on their own check seeds [%], whether the speed
+was learned or one check happened on it (:func:`checks_at_speed_pct`; from round 29)."""
 
 TARGETS: dict[str, str] = {
     "Optim": f"success >= {OPTIM_BAR['success_rate'] * 100:g} %, no violations, miss mean <= "
@@ -96,6 +100,18 @@ def parse_seeds(text: str) -> list[int]:
     if bad:
         raise ValueError(f"--seeds: {bad} outside [0, 900), the training seed range")
     return sorted(seeds)
+
+
+def checks_at_speed_pct(checks: Sequence[Mapping[str, Any]]) -> float | None:
+    """Of a run's checks (``evaluations.jsonl`` rows, in order) from the first that cleared
+    the Optim bar on, the share whose mean |V err| is within the paper's 44 m/s [%]; None if
+    no check cleared the bar. A run whose late checks all arrive within it has learned the
+    speed; one whose kept check is the only one has had it selected (issue 25)."""
+    first = next((k for k, c in enumerate(checks) if c.get("bar_met")), None)
+    if first is None:
+        return None
+    late = [float(c["speed_err_mean_mps"]) for c in checks[first:]]
+    return 100.0 * sum(v <= PAPER_SPEED_ERR_MPS for v in late) / len(late)
 
 
 def job_dir(runs_dir: str | Path, job: Job) -> Path:

@@ -125,10 +125,13 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
     rule then keeps a check at the bar, :func:`callbacks.evaluation.selection_key`); from
     round 7 on (rows with ``check_speed_err_mps``), then the share of seeds whose kept check
     is also within the paper's 44 m/s mean terminal speed error on its own Optim check seeds;
-    then the worst seed's worst validation success, then the mean validation success. No
-    Table 6 row enters (the Optim rows give only the check figures, ``bar_steps`` and
-    ``check_speed_err_mps``, which come from the training checks). Returns one row per
-    recipe, best first.
+    from round 29 on (when every recipe's rows have ``checks_at_speed_pct``), then the worst
+    seed's share of checks within 44 m/s from its first check at the bar on, which tells a
+    speed the run learnt from one its rule picked out (issue 25: on another machine the pick
+    can fall the other way); then the worst seed's worst validation success, then the mean validation
+    success. No Table 6 row enters (the Optim rows give only the check figures,
+    ``bar_steps``, ``check_speed_err_mps`` and ``checks_at_speed_pct``, which come from the
+    training checks). Returns one row per recipe, best first.
     """
     from hgg.model.scenarios import VALIDATION_SCENARIOS
 
@@ -143,10 +146,15 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
         speed = pd.to_numeric(o.get("check_speed_err_mps", pd.Series(dtype=float)),
                               errors="coerce")
         at_speed = o["bar_steps"].notna() & (speed <= PAPER_SPEED_ERR_MPS)
+        late = pd.to_numeric(o.get("checks_at_speed_pct", pd.Series(dtype=float)),
+                             errors="coerce")
         rows.append({
             "recipe": cfg, "seeds": int(o["seed"].nunique()),
             "seeds_at_bar": int(o["bar_steps"].notna().sum()),
             "seeds_at_speed": int(at_speed.sum()),
+            # a seed without the figure (an older study) leaves the key empty
+            "worst_checks_at_speed_pct": float(late.min()) if late.notna().all() and len(late)
+            else float("nan"),
             "worst_validation_pct": float(worst.min()),
             "mean_validation_pct": float(v["success_pct"].mean()),
         })
@@ -155,8 +163,11 @@ def recipe_choice(df: pd.DataFrame, order: Sequence[str]) -> pd.DataFrame:
         return out
     out["share_at_bar"] = out["seeds_at_bar"] / out["seeds"]
     out["share_at_speed"] = out["seeds_at_speed"] / out["seeds"]
-    return out.sort_values(["share_at_bar", "share_at_speed", "worst_validation_pct",
-                            "mean_validation_pct"],
+    # the late-speed key only where every recipe has it: an older study has no figure, and
+    # ranking it last for that would not compare like with like
+    late = ["worst_checks_at_speed_pct"] if out["worst_checks_at_speed_pct"].notna().all() else []
+    return out.sort_values(["share_at_bar", "share_at_speed", *late,
+                            "worst_validation_pct", "mean_validation_pct"],
                            ascending=False, kind="stable").reset_index(drop=True)
 
 
@@ -201,15 +212,22 @@ def _side_by_side(df: pd.DataFrame, order: Sequence[str]) -> list[str]:
     choice = recipe_choice(df, order)
     if len(choice):
         speed_rule = "check_speed_err_mps" in df and df["check_speed_err_mps"].notna().any()
+        late_rule = bool(choice["worst_checks_at_speed_pct"].notna().any())
         lines += ["### Recipe choice, by the checks and the validation conditions only", "",
                   "| rank | recipe | seeds whose run reached the Optim bar | "
                   + ("seeds kept at the bar within 44 m/s on their check | " if speed_rule
                      else "")
+                  + ("worst seed's checks within 44 m/s from the bar on | " if late_rule
+                     else "")
                   + "worst seed's worst validation success | mean validation success |",
-                  "|---|---|---|---|---|" + ("---|" if speed_rule else "")]
+                  "|---|---|---|---|---|" + ("---|" if speed_rule else "")
+                  + ("---|" if late_rule else "")]
         for k, r in choice.iterrows():
+            late = r["worst_checks_at_speed_pct"]
             lines.append(f"| {k + 1} | {r['recipe']} | {r['seeds_at_bar']} of {r['seeds']} "
                          + (f"| {r['seeds_at_speed']} of {r['seeds']} " if speed_rule
+                            else "")
+                         + ((f"| {late:.0f} % " if late == late else "| - ") if late_rule
                             else "")
                          + f"| {r['worst_validation_pct']:.2f} % | "
                          f"{r['mean_validation_pct']:.2f} % |")

@@ -10,7 +10,14 @@ from typing import Any
 import pandas as pd
 
 from hgg.common.atomic import read_jsonl
-from hgg.experiments.study.jobs import STUDY_COLUMNS, Job, finished_run, job_dir, run_folder
+from hgg.experiments.study.jobs import (
+    STUDY_COLUMNS,
+    Job,
+    checks_at_speed_pct,
+    finished_run,
+    job_dir,
+    run_folder,
+)
 
 __all__ = ["run_job"]
 
@@ -90,6 +97,7 @@ def run_job(job: Job, runs_dir: str, episodes: int, eval_seed: int,
             "cep50_m": r["cep50_m"], "cep90_m": r["cep90_m"],
             "alt_err_signed_m": r["alt_signed_mean"],
             "check_speed_err_mps": chosen.get("speed_err_mean_mps"),
+            "checks_at_speed_pct": checks_at_speed_pct(checks),
         })
     with atomic_path(jdir / "result.csv") as tmp:
         pd.DataFrame(rows, columns=list(STUDY_COLUMNS)).to_csv(tmp, index=False)

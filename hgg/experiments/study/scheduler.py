@@ -12,7 +12,15 @@ from typing import Any
 
 import pandas as pd
 
-from hgg.experiments.study.jobs import STUDY_COLUMNS, Job, NothingToReport, job_dir
+from hgg.common.atomic import read_jsonl
+from hgg.experiments.study.jobs import (
+    STUDY_COLUMNS,
+    Job,
+    NothingToReport,
+    checks_at_speed_pct,
+    job_dir,
+    run_folder,
+)
 from hgg.experiments.study.page import render_page
 from hgg.experiments.study.pool import run_pool
 
@@ -38,7 +46,26 @@ def _done_jobs(out: Path, runs_dirs: Sequence[str | Path], jobs: Sequence[Job],
         return pd.DataFrame(columns=list(STUDY_COLUMNS))
     df = pd.concat(frames, ignore_index=True)
     df = df.drop_duplicates(subset=["config", "seed", "scenario"], keep="last")
+    df = _backfill_checks(df, runs_dirs, jobs)
     return df[df["episodes"] >= episodes] if len(df) else df
+
+
+def _backfill_checks(df: pd.DataFrame, runs_dirs: Sequence[str | Path],
+                     jobs: Sequence[Job]) -> pd.DataFrame:
+    """Fill ``checks_at_speed_pct`` of jobs finished before it existed, from their run's
+    ``evaluations.jsonl`` where a runs folder still holds it (later folders first)."""
+    df = df.reindex(columns=list(dict.fromkeys([*df.columns, "checks_at_speed_pct"])))
+    for job in jobs:
+        rows = (df["config"] == job.name) & (df["seed"] == job.seed)
+        if not rows.any() or df.loc[rows, "checks_at_speed_pct"].notna().all():
+            continue
+        for runs_dir in reversed(list(runs_dirs)):
+            run = run_folder(job_dir(runs_dir, job))
+            if run is not None and (run / "evaluations.jsonl").is_file():
+                share = checks_at_speed_pct(read_jsonl(run / "evaluations.jsonl"))
+                df.loc[rows, "checks_at_speed_pct"] = share
+                break
+    return df
 
 
 def _is_done(done: pd.DataFrame, job: Job) -> bool:
