@@ -61,3 +61,12 @@ def test_refused_with_a_route_or_a_tabulated_profile():
         apply_overrides(get_scenario("Optim"), {**ON, "vref_profile": "x.npz"})
     with pytest.raises(ParameterError, match="true/false"):
         apply_overrides(get_scenario("Optim"), {"vref_through_start": 1})
+
+
+def test_an_export_manifest_says_which_profile_the_policy_reads():
+    from hgg.learn.export.manifest import observation_fields
+
+    plain = observation_fields(get_scenario("Optim"))[0]["meaning"]
+    scaled = observation_fields(apply_overrides(get_scenario("Optim"), ON))[0]["meaning"]
+    assert "V_init the initial speed" in plain and "vref_through_start" not in plain
+    assert "vref_through_start" in scaled and "d0" in scaled

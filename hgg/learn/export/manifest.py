@@ -45,8 +45,13 @@ def observation_fields(s: Scenario) -> list[dict[str, Any]]:
     axes = ("along", "left", "up") if track else ("east", "north", "up")
     frame = ("the reference track's frame (along, to its left, up)" if track
              else "the local east-north-up frame")
+    m = s.mission
+    profile = (f"|v_ref| = V_targ + (V_init - V_targ)(1 - exp(-d / {m.vref_tau_m:g} m)) (Eq. 18a), "
+               + ("V_init = V_targ + (V0 - V_targ) / (1 - exp(-d0 / tau)) from the initial speed "
+                  "V0 and range d0, so that |v_ref| starts at V0 (vref_through_start)"
+                  if m.vref_through_start else "V_init the initial speed"))
     out: list[dict[str, Any]] = [{"name": f"v_err_{ax}", "unit": "m/s",
-            "meaning": f"velocity-field error v - v_ref, {ax} component, in {frame}"}
+            "meaning": f"velocity-field error v - v_ref, {ax} component, in {frame}; {profile}"}
            for ax in axes]
     out += [
         {"name": "d", "unit": "m", "meaning": "ground range to the target"},
