@@ -17,7 +17,8 @@ from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
 # Kept in step with hgg.common.shipped.SHIPPED (not imported: the build must not import hgg).
-SHIPPED = {"ppo_lstm_optim": ("*",), "ppo_lstm_wide": ("*",), "lqr": ("*.npz",)}
+SHIPPED = {"ppo_lstm_optim": ("*",), "ppo_lstm_wide": ("*",), "ppo_lstm_routes": ("*",),
+           "lqr": ("*.npz",)}
 
 
 class BuildPyWithModels(build_py):
