@@ -2,18 +2,19 @@
 # Table 5 network with an LSTM, truncated backpropagation through time (sequences of at most 16
 # guidance steps, each resumed from the recurrent state stored in the rollout;
 # callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
-# frozen after 500k env steps, graded terminal terms on a hit, 4M env steps; the checks fly an
-# exponential moving average of the policy's weights.
-#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 6
+# frozen after 500k env steps, graded terminal terms on a hit, initial ranges drawn from
+# 7000-9000 km, Eq. 18a's speed profile scaled to pass through the start, 6M env steps; the
+# checks fly an exponential moving average of the policy's weights.
+#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 10
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r26_v3_avg.yml (docs/rounds/round26.md):
-# round 17's r17_avg with the fifth validation condition, Val-Range6750-PV7, in its checks.
-# Round 26 ran the two leading recipes of the rule on fresh seeds 5-7 and ranked it first (worst
-# validation 99.90 % against r7_speed's 99.65 %), by the Optim checks and hgg's validation
-# conditions alone. That file also logs three Table 6 rows while training (selecting nothing)
-# and keeps every check's policy; neither changes the training (tests/test_train.py).
-# The training itself is round 5's (r7_speed's, the main recipe before round 26).
+# Its settings are those of zoo_configs/ablations/r29_vref_start.yml (docs/rounds/round29.md),
+# chosen in round 29 over r28_range_spread and round 26's r26_v3_avg (the main recipe until
+# then, whose settings differ in the speed term, the range spread, the profile and the 4M
+# steps) by the Optim checks and hgg's validation conditions alone: every one of its eight
+# seeds (10-17) kept arriving within the paper's 44 m/s from its first check at the bar on
+# (issue 25). That file also logs three Table 6 rows while training (selecting nothing) and
+# keeps every check's policy; neither changes the training (tests/test_train.py).
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then (round 7's speed tier) a mean terminal speed error within the
 # paper's 44 m/s, then the worst success over the check and the validation conditions.
@@ -24,7 +25,7 @@
 # Exponent numbers need a dot and a signed exponent (1.0e-3, 1.0e+6): YAML reads 1e-3 as text.
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 4000000
+  n_timesteps: 6000000
   policy: hgg.learn.policies.FusedLstmPolicy
   # Adaptive observation scaling (running mean/variance, saved with the model) as Sec. III;
   # reward scaling as well.
@@ -52,11 +53,20 @@ hgg/HypersonicGlide-v0:
     net_arch: {pi: [20], vf: [5]}
     activation_fn: tanh
   # Beside Eq. 20's terminal bonus, two graded terms paid on a hit (hgg.model.params.Reward):
-  # 10 exp(-(miss / 150 m)^2) + 5 exp(-(dV / 50 m/s)^2). Eq. 20 pays the same for a 10 m and a
-  # 900 m miss and barely shapes the arrival speed; these terms do (docs/rounds/round3.md).
+  # 10 exp(-(miss / 150 m)^2) + 10 exp(-(dV / 100 m/s)^2). Eq. 20 pays the same for a 10 m and
+  # a 900 m miss and barely shapes the arrival speed; these terms do (docs/rounds/round3.md),
+  # and the speed term's width still pulls a run that settles at 90-120 m/s (round 27).
+  # The initial range is drawn per episode from 8000 km +- 1000 km (round 28): a policy that
+  # has only seen 8000 km loses its energy on shorter flights. Short (6500 km) and
+  # Val-Range6750 stay outside it. With the range drawn, Eq. 18a's profile is scaled per
+  # episode to start at the initial speed (Mission.vref_through_start, round 29): the paper's
+  # starts 109 m/s below it at 8000 km and 231 m/s at 6500 km, and on shorter flights asked
+  # for a slow-down in the first minutes that only a dive could give. A policy carries the
+  # setting (policy.json), so evaluation flies every scenario with it.
   env_kwargs:
     scenario: Optim
-    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
+                range_spread_m: [-1.0e+6, 1.0e+6], vref_through_start: true}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
