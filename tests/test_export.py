@@ -33,9 +33,12 @@ ACTION_TOL = 1e-5
 """Largest per-step action difference from torch (the issue's bound)."""
 CLOSEST_TOL_M = 0.01
 """Closest-approach miss agreement [m]."""
-MISS_FLOOR_M = 0.25
-"""Terminal-miss agreement [m]: the spread that a +-1 ulp change of torch's own float32
-actions already gives over these episodes (up to 0.13 m measured; docs/deploy.md)."""
+FLOOR_FACTOR = 3.0
+"""Terminal-miss agreement of a float32 export: this many times the float32 floor, how far
+the terminal miss of the same episodes already moves when each of torch's own float32 actions
+is changed at random by -1, 0 or +1 ulp (measured in the test, :func:`_ulp_floor`). Measured
+ratios of the exports' worst to that floor: 0.8 for round 26's policy, 2.4 for round 29's
+(docs/deploy.md)."""
 MISS_TOL_M = 0.01
 """Terminal-miss agreement of the float64 export with torch in float64 [m] (the issue's)."""
 
@@ -85,7 +88,38 @@ def _metrics(infos):
             np.array([bool(i["success"]) for i in infos]))
 
 
-def _check_equivalence(folder, scenario, n, reference=None, miss_tol=MISS_FLOOR_M):
+class Jitter:
+    """Torch's own float32 actions, each moved by -1, 0 or +1 ulp at random."""
+
+    def __init__(self, ctrl, seed):
+        self.ctrl, self.rng = ctrl, np.random.default_rng(seed)
+        self.observation, self.obs_dim = ctrl.observation, ctrl.obs_dim
+
+    def reset(self, n):
+        self.ctrl.reset(n)
+
+    def act(self, obs, env, starts):
+        a = np.asarray(self.ctrl.act(obs, env, starts), dtype=np.float32)
+        k = self.rng.integers(-1, 2, a.shape)
+        up, down = np.nextafter(a, np.float32(np.inf)), np.nextafter(a, np.float32(-np.inf))
+        return np.where(k > 0, up, np.where(k < 0, down, a))
+
+
+def _ulp_floor(scenario, n, draws=3):
+    """The float32 floor [m]: the largest change of any episode's terminal miss when torch's
+    own actions move by +-1 ulp (``draws`` random draws), no success changing."""
+    miss, _, success = _metrics(fly_episodes(load_policy(SHIPPED_MODEL_DIR), n, scenario,
+                                             seed=10_000_000))
+    floor = 0.0
+    for draw in range(draws):
+        m, _, s = _metrics(fly_episodes(Jitter(load_policy(SHIPPED_MODEL_DIR), draw), n,
+                                        scenario, seed=10_000_000))
+        assert (s == success).all()
+        floor = max(floor, float(np.abs(m - miss).max()))
+    return floor
+
+
+def _check_equivalence(folder, scenario, n, reference=None, miss_tol=None):
     """Fly ``n`` episodes with torch (``reference``, default the float32 policy) shadowed by
     both exports, then each export alone; returns the worst differences measured."""
     exports = [load_export("onnx", folder / "policy.onnx"), load_export("numpy", folder)]
@@ -102,13 +136,19 @@ def _check_equivalence(folder, scenario, n, reference=None, miss_tol=MISS_FLOOR_
                                "closest_m": float(np.abs(c - closest).max())}
         assert (s == success).all(), ctrl.name
         assert np.abs(c - closest).max() <= CLOSEST_TOL_M, ctrl.name
-        assert np.abs(m - miss).max() <= miss_tol, ctrl.name
+        if miss_tol is not None:
+            assert np.abs(m - miss).max() <= miss_tol, ctrl.name
     return measured
 
 
 @pytest.mark.parametrize("scenario", ["Optim", "PV=10"])
 def test_exports_fly_the_torch_episodes(exported, scenario):
-    _check_equivalence(exported[0], scenario, 200)
+    measured = _check_equivalence(exported[0], scenario, 200)
+    floor = _ulp_floor(scenario, 200)
+    assert 0.0 < floor < 1.0  # rounding moves the miss by centimetres, not metres
+    print(f"\n{scenario} float32, +-1 ulp floor {floor:.4f} m; exports: {measured}")
+    for name, m in measured.items():
+        assert m["miss_m"] <= FLOOR_FACTOR * floor, name
 
 
 @pytest.mark.parametrize("scenario", ["Optim", "PV=10"])

@@ -1,8 +1,8 @@
-# hgg train run config (block used, from zoo_configs/ablations/r26_v3_avg.yml)
+# hgg train run config (block used, from zoo_configs/ablations/r29_vref_start.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
-  n_timesteps: 4000000
-  policy: hgg.policies.FusedLstmPolicy
+  n_timesteps: 6000000
+  policy: hgg.learn.policies.FusedLstmPolicy
   normalize:
     norm_obs: true
     norm_reward: true
@@ -17,7 +17,7 @@ hgg/HypersonicGlide-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    features_extractor_class: hgg.policies.TanhMlpFeatures
+    features_extractor_class: hgg.learn.policies.TanhMlpFeatures
     features_extractor_kwargs:
       features_dim: 90
     share_features_extractor: false
@@ -34,8 +34,12 @@ hgg/HypersonicGlide-v0:
     overrides:
       miss_bonus: 10.0
       miss_sigma_m: 150.0
-      speed_bonus: 5.0
-      speed_sigma_mps: 50.0
+      speed_bonus: 10.0
+      speed_sigma_mps: 100.0
+      range_spread_m:
+      - -1000000.0
+      - 1000000.0
+      vref_through_start: true
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -70,21 +74,24 @@ hgg/HypersonicGlide-v0:
       n_episodes: 200
 
 # --- source file ---
-# # Round-26 recipe 'r26_v3_avg': round 17's r17_avg (checks fly the average of the weights), trained unchanged, with the fifth
-# # validation condition Val-Range6750-PV7 (6750 km and a 7 % lift/drag/density spread at once)
-# # in its checks, so that checkpoint choice and the recipe rule read it too. Round 26 reruns the
-# # two leading recipes of the rule (r7_speed first; r17_avg second, tied on every key but the
-# # mean validation) on fresh seeds 5, 6 and 7, which no earlier round ran and whose test rows
-# # nobody has read: the four earlier conditions had stopped telling them apart
-# # (docs/training.md, "What the validation conditions can and cannot see"). Fixed, with the
-# # condition, before its first run.
-# #   hgg study --config zoo_configs/ablations/r26_v3_avg.yml --seeds 5 --episodes 2000 \
-# #       --out /tmp/r26_v3_avg_s5 --runs-dir runs/round26 --jobs 1
-# # Exponent numbers need a dot and a signed exponent (1.0e-3).
+# # Round-29 candidate 'r29_vref_start' (issue 25): r28_range_spread with Eq. 18a's speed
+# # profile scaled per episode to pass through the start (Mission.vref_through_start). The
+# # paper's profile starts (V0 - V_targ) exp(-d0 / 2000 km) below the initial speed: 109 m/s at
+# # 8000 km, 180 m/s at 7000 km, 204 m/s at Val-Range6750 and 231 m/s at Short. The shorter the
+# # flight, the harder the field asks at once for a slow-down, which in the first 300 s, with
+# # the angle of attack held at 40 deg, only a dive deeper into the air can give. Round 28's
+# # failures on the validation condition Val-Range6750 (seed 11, 8 of 4000 flights of it and
+# # Val-Range6750-PV7) are that dive: down to 66 km by 240-300 s, 500-700 m/s lost there, and
+# # the floor 60-250 km short at 250-370 m/s. Scaled, the field asks for no speed change at the
+# # start of any range; the energy to lose is then lost later, when the angle of attack is
+# # free. Everything else is round 28's, and so are the seeds, for a paired comparison:
+# #   hgg study --config zoo_configs/ablations/r29_vref_start.yml --seeds 10-17 \
+# #       --episodes 2000 --out docs/study/round29 --runs-dir runs/round29
+# # Exponent numbers need a dot and a signed exponent (1.0e+6).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
-#   n_timesteps: 4000000
-#   policy: hgg.policies.FusedLstmPolicy
+#   n_timesteps: 6000000
+#   policy: hgg.learn.policies.FusedLstmPolicy
 #   normalize: {norm_obs: true, norm_reward: true}
 #   n_steps: 256
 #   batch_size: 4096
@@ -97,7 +104,7 @@ hgg/HypersonicGlide-v0:
 #   vf_coef: 0.5
 #   max_grad_norm: 0.5
 #   policy_kwargs:
-#     features_extractor_class: hgg.policies.TanhMlpFeatures
+#     features_extractor_class: hgg.learn.policies.TanhMlpFeatures
 #     features_extractor_kwargs: {features_dim: 90}
 #     share_features_extractor: false
 #     lstm_hidden_size: 42
@@ -108,7 +115,9 @@ hgg/HypersonicGlide-v0:
 #     activation_fn: tanh
 #   env_kwargs:
 #     scenario: Optim
-#     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0}
+#     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
+#                 range_spread_m: [-1.0e+6, 1.0e+6],
+#                 vref_through_start: true}
 #   callback:
 #   - callbacks.episode_stats.EpisodeStatsCallback
 #   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
