@@ -54,9 +54,23 @@ def test_only_the_reference_changes():
     assert scaled.v_init > plain.v_init
 
 
-def test_refused_with_a_route_or_a_tabulated_profile():
-    with pytest.raises(ParameterError, match="vref_through_start"):
-        apply_overrides(get_scenario("Lateral-10%"), ON)
+def test_on_a_route_the_profile_starts_at_the_route_length():
+    from hgg.core.routes import route_guidance, waypoint_arrays
+
+    s = apply_overrides(get_scenario("Lateral-10%"), ON)
+    m = s.mission
+    ep = sample_episode(np.random.default_rng(2), s)
+    plain = sample_episode(np.random.default_rng(2), get_scenario("Lateral-10%"))
+    assert ep.waypoints and ep.state0 == plain.state0 and ep.waypoints == plain.waypoints
+    wlon, wlat = waypoint_arrays(ep.waypoints)
+    _, length = route_guidance(ep.state0[1], ep.state0[2], wlon, wlat, ep.target_lon,
+                               ep.target_lat, s.earth.radius_m)
+    assert length > 8000e3  # the divert makes the route longer than the great circle
+    assert reference_speed(length, ep.v_init, m.target_speed_mps, m.vref_tau_m) == pytest.approx(
+        ep.state0[3], rel=1e-9)
+
+
+def test_refused_with_a_tabulated_profile():
     with pytest.raises(ParameterError, match="vref_through_start"):
         apply_overrides(get_scenario("Optim"), {**ON, "vref_profile": "x.npz"})
     with pytest.raises(ParameterError, match="true/false"):

@@ -121,11 +121,6 @@ class Scenario:
             "Mission.vref_profile cannot be combined with a route (Scenario.route): the "
             "tabulated reference follows the great circle",
         )
-        check(
-            not (self.route.active and self.mission.vref_through_start),
-            "Mission.vref_through_start cannot be combined with a route (Scenario.route): it "
-            "scales the profile by the great-circle range at the start, not the route's length",
-        )
 
     def replace(self, **overrides: Any) -> Scenario:
         """Return a copy with fields overridden; see :func:`apply_overrides`."""

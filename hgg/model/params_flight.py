@@ -152,7 +152,8 @@ class Mission:
             so the shorter the flight, the harder the field asks for a slow-down in its
             first minutes, while the angle of attack is still held at 40 deg. Not in the
             paper; it changes what the velocity-field error means, so a policy carries it.
-            Not with a route or a tabulated ``vref_profile``.
+            On a route, d0 is the route's length from the start. Not with a tabulated
+            ``vref_profile``.
     """
 
     range_m: float = 8000.0e3

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hgg.core.geometry import reference_heading, target_longitude
-from hgg.core.routes import route_heading, waypoint_arrays
+from hgg.core.routes import route_guidance, waypoint_arrays
 from hgg.core.zones import NoFlyZone
 from hgg.model.kernel import max_guidance_steps
 from hgg.model.params import ParameterError, Scenario, observation_size
@@ -120,16 +120,20 @@ def _place(
     psi = float(reference_heading(lon, lat, tlon, tlat)) + herr_deg * D2R
     alpha = s.vehicle.aoa_hold_deg * D2R
     state0 = (re + alt, lon, lat, speed, fpa_deg * D2R, psi, alpha, 0.0)
-    m = s.mission
-    v_init = speed
-    if m.vref_through_start:
-        # V_init of Eq. 18a such that V_ref(range_m) = speed (Mission.vref_through_start).
-        v_init = m.target_speed_mps + (speed - m.target_speed_mps) / (
-            1.0 - math.exp(-range_m / m.vref_tau_m))
     return dict(
         state0=state0, target_lon=tlon, target_lat=tlat, divert_lon=tlon, divert_lat=tlat,
-        v_init=v_init,
+        v_init=_profile_start(s, speed, range_m),
     )
+
+
+def _profile_start(s: Scenario, speed: float, range_m: float) -> float:
+    """V_init of Eq. 18a [m/s]: the initial speed, or with ``Mission.vref_through_start`` the
+    value that puts V_ref at the initial speed at the initial range to go ``range_m``."""
+    m = s.mission
+    if not m.vref_through_start:
+        return speed
+    return m.target_speed_mps + (speed - m.target_speed_mps) / (
+        1.0 - math.exp(-range_m / m.vref_tau_m))
 
 
 def _by_bearing(s: Scenario, lon_deg: float, lat_deg: float, bearing_deg: float,
@@ -164,9 +168,12 @@ def _with_route(rng: np.random.Generator | None, s: Scenario, ep: Episode) -> Ep
     # the route's reference heading instead of the great circle's.
     herr = ep.state0[5] - float(reference_heading(lon, lat, ep.target_lon, ep.target_lat))
     wlon, wlat = waypoint_arrays(wps)
-    psi = float(route_heading(lon, lat, wlon, wlat, ep.target_lon, ep.target_lat)) + herr
-    state0 = ep.state0[:5] + (psi,) + ep.state0[6:]
-    return ep.replace(waypoints=wps, zones=zones, state0=state0)
+    psi_ref, length = route_guidance(lon, lat, wlon, wlat, ep.target_lon, ep.target_lat,
+                                     s.earth.radius_m)
+    state0 = ep.state0[:5] + (float(psi_ref) + herr,) + ep.state0[6:]
+    # the range to go is the route's length here, so the profile starts from it
+    v_init = _profile_start(s, ep.state0[3], float(length))
+    return ep.replace(waypoints=wps, zones=zones, state0=state0, v_init=v_init)
 
 
 def nominal_episode(s: Scenario) -> Episode:
