@@ -48,10 +48,10 @@ demo: $(STAMP)  ## fly the shipped policy on a few Optim episodes
 train: $(STAMP)  ## train RecurrentPPO on Optim (runs/)
 	$(BIN)/hgg train --config $(CONFIG) --seed $(SEED)
 
-# seeds 5-9: those of the committed study (docs/study/), fresh in round 26
-STUDY_SEEDS ?= 5,6,7,8,9
+# seeds 10-17: those of the committed study (docs/study/, round 29; issue 25 asks for 8 seeds)
+STUDY_SEEDS ?= 10-17
 STUDY_EPISODES ?= 2000
-study: $(STAMP)  ## the main recipe on 5 seeds, each policy chosen by validation, every Table 7 row
+study: $(STAMP)  ## the main recipe on 8 seeds, each policy chosen by validation, every Table 7 row
 	$(BIN)/hgg study --config $(CONFIG) --seeds $(STUDY_SEEDS) --episodes $(STUDY_EPISODES) \
 		--out docs/study --runs-dir runs/study
 

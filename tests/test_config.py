@@ -38,7 +38,7 @@ def test_shipped_configs_load(name: str) -> None:
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
     main = load_config(MAIN)
-    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r26_v3_avg.yml")
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r29_vref_start.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):

@@ -50,9 +50,12 @@ BAR_FIGURES: tuple[Figure, ...] = (
 ADVICE = ("what to try: train another seed (make train SEED=N), or run the recipe on several "
           "seeds (make study) and keep the best by the validation rule; "
           "docs/training.md#how-to-reproduce-it says what to expect off the project's VM")
-#: added when the arrival speed misses: the recipe of round 28 learns it on every seed studied
-SPEED_ADVICE = ("for the arrival speed, zoo_configs/ablations/r28_range_spread.yml learned it on "
-                "all eight seeds studied (20-36 m/s; docs/rounds/round28.md)")
+#: added when the arrival speed misses: the main recipe learned it on every seed of its study,
+#: so a slow run is news (the old recipe, r26_v3_avg, is what did not)
+SPEED_ADVICE = ("for the arrival speed: the main recipe (r29_vref_start) arrived within 44 m/s on "
+                "every check of all eight seeds studied (docs/rounds/round29.md); a config "
+                "without vref_through_start and the wide speed term (such as "
+                "zoo_configs/ablations/r26_v3_avg.yml) does not learn it reliably")
 
 
 @dataclass(frozen=True)
