@@ -49,13 +49,18 @@ def test_old_paths_load_no_second_copy_of_a_module():
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
 
 
-def test_the_shipped_policy_names_old_paths_and_loads():
-    meta = json.loads((ROOT / "models" / "ppo_lstm_optim" / "policy.json").read_text())
-    assert meta["policy_class"] == "hgg.policies.FusedLstmPolicy"  # written before the move
+def test_a_shipped_policy_that_names_old_paths_loads():
+    # models/ppo_lstm_wide was written before the move (the default policy, since round 29,
+    # after it: it names the new path)
+    meta = json.loads((ROOT / "models" / "ppo_lstm_wide" / "policy.json").read_text())
+    assert meta["policy_class"] == "hgg.policies.FusedLstmPolicy"
     from hgg.learn.policies import FusedLstmPolicy
 
-    controller = hgg.load_policy()
+    controller = hgg.load_policy(ROOT / "models" / "ppo_lstm_wide")
     assert isinstance(controller.policy, FusedLstmPolicy)
+    new = json.loads((ROOT / "models" / "ppo_lstm_optim" / "policy.json").read_text())
+    assert new["policy_class"] == "hgg.learn.policies.FusedLstmPolicy"
+    assert isinstance(hgg.load_policy().policy, FusedLstmPolicy)
 
 
 def test_a_config_naming_old_paths_loads_to_the_same_classes(tmp_path):
