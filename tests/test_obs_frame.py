@@ -123,7 +123,7 @@ def test_scenario_for_gives_a_policy_its_own_frame():
     assert scenario_for(_Stub(), "Short") == get_scenario("Short")  # LQR, NPC: as it is
     assert observation_settings(Scenario()) == {"velocity_error_frame": "enu",
                                                 "rotation_inputs": False, "mirror_frame": False,
-                                                "vref_through_start": False}
+                                                "vref_through_start": False, "vref_decay_s": 0.0}
 
 
 def test_fly_episodes_and_eval_chunks_use_the_controllers_frame():
@@ -165,7 +165,7 @@ def test_an_exported_policy_keeps_its_frame(tmp_path):
 
     model = _tiny_model("track")
     full = TRACK | {"rotation_inputs": False, "mirror_frame": False,
-                    "vref_through_start": False}
+                    "vref_through_start": False, "vref_decay_s": 0.0}
     assert controller_for_model(model).observation == full
     out = export_policy(model, None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())

@@ -114,7 +114,8 @@ def test_a_12_input_policy_exports_loads_and_flies(tmp_path):
     out = export_policy(_tiny_model(over), None, tmp_path / "p")
     meta = json.loads((out / "policy.json").read_text())
     assert meta["obs_dim"] == 12 and meta["observation"] == over | {"mirror_frame": False,
-                                                                 "vref_through_start": False}
+                                                                 "vref_through_start": False,
+                                                                 "vref_decay_s": 0.0}
     pol = load_policy(out)
     assert pol.obs_dim == 12
     check_controller(pol)

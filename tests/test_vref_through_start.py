@@ -84,3 +84,38 @@ def test_an_export_manifest_says_which_profile_the_policy_reads():
     scaled = observation_fields(apply_overrides(get_scenario("Optim"), ON))[0]["meaning"]
     assert "V_init the initial speed" in plain and "vref_through_start" not in plain
     assert "vref_through_start" in scaled and "d0" in scaled
+
+
+def test_the_scaled_profile_returns_to_the_papers_with_vref_decay_s():
+    """Same seed, same actions: the flights are the same, only v_ref differs. Along v_ref's
+    direction the two errors then differ by |v_ref_paper| - |v_ref_scaled|, which by hand is
+    (V0 - V_init(t))(1 - exp(-d / tau)) with V_init(t) = V0 + (V_init' - V0) exp(-t / T)."""
+    from hgg.envs.vec import GlideVecEnv
+
+    T = 200.0
+    paper = GlideVecEnv(1, "Short", None, enforce_constraints=False, seed=4)
+    decay = GlideVecEnv(1, "Short", {**ON, "vref_decay_s": T}, enforce_constraints=False, seed=4)
+    oa, ob = paper.reset(), decay.reset()
+    ep = decay.sim.episodes[0]
+    m = decay.scenario.mission
+    v0 = ep.state0[3]
+    act = np.zeros((1, 2), dtype=np.float32)
+    for k in range(150):
+        assert paper.sim.X[0, 3] == decay.sim.X[0, 3]  # the same flight
+        t, d = 5.0 * k, float(ob[0, 3])
+        vinit = v0 + (ep.v_init - v0) * math.exp(-t / T)
+        want = (vinit - v0) * (1.0 - math.exp(-d / m.vref_tau_m))
+        got = np.linalg.norm(ob[0, :3].astype(np.float64) - oa[0, :3].astype(np.float64))
+        assert got == pytest.approx(want, rel=2e-3, abs=2e-3), k
+        oa = paper.step(act)[0]
+        ob, _r, dones, _i = decay.step(act)
+        if dones[0]:  # the env has reset to a new episode: stop
+            break
+    assert k >= 100 and want < 0.05 * 231.0  # 500 s on, the 231 m/s offset has all but gone
+
+
+def test_vref_decay_s_needs_the_scaled_profile():
+    with pytest.raises(ParameterError, match="vref_decay_s needs"):
+        apply_overrides(get_scenario("Optim"), {"vref_decay_s": 100.0})
+    with pytest.raises(ParameterError, match="vref_decay_s"):
+        apply_overrides(get_scenario("Optim"), {**ON, "vref_decay_s": -1.0})

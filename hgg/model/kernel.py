@@ -193,13 +193,18 @@ def _observe_one(x, p, c, t_s, first_wp, onoise, out):  # type: ignore[no-untype
         # Mirror frame: observe the state's mirror image about the equatorial plane
         # (latitude, heading from east and bank change sign, target latitude too).
         ph, ps, sg, tlat = -ph, -ps, -sg, -tlat
+    vinit = p[P_VINIT]
+    if c[C_VDECAY] > 0.0:
+        # Mission.vref_decay_s: V_init of Eq. 18a returns from the value that starts the
+        # profile at the initial speed to the initial speed itself (the paper's).
+        vinit = p[P_VINIT0] + (vinit - p[P_VINIT0]) * math.exp(-t_s / c[C_VDECAY])
     if p[P_NWP] > first_wp:
         d, psi_err, _gerr, h_err, ve, vn, vu = route_errors(
-            x, ph, ps, p, c, first_wp, mirror, tlon, tlat)
+            x, ph, ps, p, c, first_wp, mirror, tlon, tlat, vinit)
     else:
         d, psi_err, _gerr, h_err, ve, vn, vu = guidance(
             x[S_R], x[S_THETA], ph, x[S_V], x[S_GAMMA], ps, tlon, tlat,
-            c[C_RE], c[C_HTARG], p[P_VINIT], c[C_VTARG], c[C_VTAU],
+            c[C_RE], c[C_HTARG], vinit, c[C_VTARG], c[C_VTAU],
         )
     if c[C_PROFILE_N] > 0:  # never with the mirror frame (hgg.model.params.Scenario refuses it)
         psi_err, ve, vn, vu = _tracking_error(x, c, d, psi_err)

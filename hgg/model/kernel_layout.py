@@ -32,11 +32,11 @@ __all__ = [  # every name: the kernel imports them all (``from ... import *``)
     "S_R", "S_THETA", "S_PHI", "S_V", "S_GAMMA", "S_PSI", "S_ALPHA", "S_SIGMA", "S_DSIGMA",
     "S_DALPHA", "NX", "STATE_NAMES", "P_MASS", "P_AREA", "P_CL_SCALE", "P_CD_SCALE",
     "P_RHO_SCALE", "P_GAIN_BANK", "P_GAIN_AOA", "P_TLON", "P_TLAT", "P_DIV_TLON", "P_DIV_TLAT",
-    "P_DIV_TIME", "P_VINIT", "P_MIRROR", "P_NWP", "P_NZONE", "P_WP0", "WP_COLS", "MAX_WP",
+    "P_DIV_TIME", "P_VINIT", "P_VINIT0", "P_MIRROR", "P_NWP", "P_NZONE", "P_WP0", "WP_COLS", "MAX_WP",
     "P_ZONE0", "ZONE_COLS", "MAX_ZONES", "NP", "C_RE", "C_MU", "C_OMEGA", "C_RHO0", "C_HS",
     "C_CL0", "C_CL1", "C_CL2", "C_CD0", "C_CD1", "C_CD2", "C_BANK_MIN", "C_BANK_MAX",
     "C_AOA_MIN", "C_AOA_MAX", "C_VHOLD", "C_BANK_RATE", "C_AOA_RATE", "C_LAG", "C_HTARG",
-    "C_VTARG", "C_VTAU", "C_TMAX", "C_DT", "C_NFINE", "C_FINE_R", "C_NGUID", "C_HFLOOR",
+    "C_VTARG", "C_VTAU", "C_VDECAY", "C_TMAX", "C_DT", "C_NFINE", "C_FINE_R", "C_NGUID", "C_HFLOOR",
     "C_PSI_MAX", "C_QDOT_MAX", "C_Q_MAX", "C_N_MAX", "C_KHEAT", "C_ENFORCE", "C_BETA",
     "C_BONUS", "C_R_LIM", "C_H_LIM", "C_VBONUS", "C_VSIGMA", "C_MBONUS", "C_MSIGMA", "C_ABONUS",
     "C_ASIGMA", "C_VFRAME", "C_PROFILE_N", "NC", "A_PEAK_QDOT", "A_PEAK_Q", "A_PEAK_N",
@@ -74,18 +74,20 @@ STATE_NAMES = ("R", "theta", "phi", "V", "gamma", "psi", "alpha", "sigma", "dsig
     P_MIRROR,
     P_NWP,
     P_NZONE,
-) = range(16)
+    P_VINIT0,
+) = range(17)
 """``P_MIRROR`` is 1.0 for an episode flown in the mirror frame
 (:attr:`hgg.model.params.Simulation.mirror_frame`), 0.0 otherwise (the default of a zeroed row).
 ``P_NWP`` and ``P_NZONE`` count the episode's waypoints and no-fly zones (0 in a zeroed row:
-the great-circle guidance of Eq. 15 and no zones)."""
+the great-circle guidance of Eq. 15 and no zones). ``P_VINIT0`` is the episode's initial speed,
+to which ``P_VINIT`` returns with ``Mission.vref_decay_s``."""
 
 MAX_WP = 6
 """Most waypoints an episode can carry (two no-fly zones take four)."""
 WP_COLS = 5
 """Columns per waypoint from ``P_WP0``: longitude, latitude [rad], and its gate, the unit
 tangent (x, y, z) of the start's route spline there (:func:`hgg.core.routes.waypoint_gates`)."""
-P_WP0 = 16
+P_WP0 = 17
 MAX_ZONES = 4
 """Most no-fly zones an episode can carry."""
 ZONE_COLS = 4
@@ -141,8 +143,9 @@ NP = P_ZONE0 + ZONE_COLS * MAX_ZONES
     C_ASIGMA,
     C_VFRAME,
     C_PROFILE_N,
-) = range(46)
-NC = 46
+    C_VDECAY,
+) = range(47)
+NC = 47
 """Length of the fixed part of ``C``. With a reference profile (tracking mode), ``C`` goes on
 with the profile's ``C_PROFILE_N`` points as four consecutive blocks: range to go [m]
 (ascending), speed [m/s], flight-path angle [rad], heading offset from the great circle [rad]."""

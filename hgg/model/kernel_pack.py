@@ -36,6 +36,7 @@ def scenario_constants(s: Scenario) -> np.ndarray:
     c[C_AOA_RATE] = a.aoa_rate_max_deg_s * d2r
     c[C_LAG] = a.lag_s
     c[C_HTARG], c[C_VTARG], c[C_VTAU] = m.target_alt_m, m.target_speed_mps, m.vref_tau_m
+    c[C_VDECAY] = m.vref_decay_s
     c[C_TMAX] = m.max_time_s
     c[C_DT], c[C_NFINE], c[C_FINE_R] = sim.dt_s, sim.fine_factor, sim.fine_radius_m
     c[C_NGUID] = round(sim.guidance_period_s / sim.dt_s)

@@ -36,13 +36,14 @@ def remaining_waypoints(p, first, mirror):  # type: ignore[no-untyped-def]
 
 
 @jit
-def route_errors(x, ph, ps, p, c, first, mirror, tlon, tlat):  # type: ignore[no-untyped-def]
+def route_errors(x, ph, ps, p, c, first, mirror, tlon, tlat, vinit):  # type: ignore[no-untyped-def]
     """Eqs. 16-18 against the route spline (Sec. IV.A) instead of the great circle.
 
     The spline runs from the vehicle through the waypoints not yet passed to the target and is
     refitted at every call; psi_ref is its tangent at the vehicle and the range to go its
     length. ``ph``, ``ps``, ``tlat`` are latitude, heading and target latitude in the frame
-    observed (negated in the mirror frame, as are the waypoints').
+    observed (negated in the mirror frame, as are the waypoints'); ``vinit`` the V_init of
+    Eq. 18a in force [m/s].
 
     Returns:
         :func:`hgg.core.geometry.guidance`'s tuple (d, psi_err, gamma_err, h_err, ve, vn, vu).
@@ -50,7 +51,7 @@ def route_errors(x, ph, ps, p, c, first, mirror, tlon, tlat):  # type: ignore[no
     wlon, wlat = remaining_waypoints(p, first, mirror)
     psi_ref, d = route_guidance(x[S_THETA], ph, wlon, wlat, tlon, tlat, c[C_RE])
     return guidance_along(x[S_R], x[S_V], x[S_GAMMA], ps, d, psi_ref, c[C_RE], c[C_HTARG],
-                          p[P_VINIT], c[C_VTARG], c[C_VTAU])
+                          vinit, c[C_VTARG], c[C_VTAU])
 
 
 @jit

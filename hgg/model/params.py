@@ -59,7 +59,7 @@ __all__ = [
 ]
 
 OBSERVATION_FIELDS = ("velocity_error_frame", "rotation_inputs", "mirror_frame",
-                      "vref_through_start")
+                      "vref_through_start", "vref_decay_s")
 """Scenario fields that change what the observation (and, for ``mirror_frame``, the bank
 command) means rather than the flight: a policy must fly every scenario with the values it was
 trained with."""

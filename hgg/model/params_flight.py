@@ -154,6 +154,10 @@ class Mission:
             paper; it changes what the velocity-field error means, so a policy carries it.
             On a route, d0 is the route's length from the start. Not with a tabulated
             ``vref_profile``.
+        vref_decay_s: with ``vref_through_start``, a time constant T [s] over which V_init
+            returns to the initial speed (the paper's profile): V_init(t) = V0 + (V_init' -
+            V0) exp(-t / T), V_init' the scaled value. 0 (default) keeps the scaled profile
+            for the whole flight. Not in the paper; a policy carries it.
     """
 
     range_m: float = 8000.0e3
@@ -173,6 +177,7 @@ class Mission:
     max_time_s: float = 4000.0
     vref_profile: str = ""
     vref_through_start: bool = False
+    vref_decay_s: float = 0.0
 
     def __post_init__(self) -> None:
         check_finite(self)
@@ -198,6 +203,11 @@ class Mission:
         check(isinstance(self.vref_profile, str), "Mission.vref_profile must be a path or ''")
         check(isinstance(self.vref_through_start, bool),
                f"Mission.vref_through_start must be true or false, got {self.vref_through_start!r}")
+        check(self.vref_decay_s >= 0.0,
+               f"Mission.vref_decay_s = {self.vref_decay_s}: must be 0 or positive")
+        check(self.vref_decay_s == 0.0 or self.vref_through_start,
+               "Mission.vref_decay_s needs Mission.vref_through_start: it is the time over "
+               "which the scaled profile returns to the paper's")
         check(not (self.vref_through_start and self.vref_profile),
                "Mission.vref_through_start cannot be combined with Mission.vref_profile: the "
                "tabulated profile replaces Eq. 18a")

@@ -89,6 +89,7 @@ class BatchSim:
         p[kn.P_TLON], p[kn.P_TLAT] = ep.target_lon, ep.target_lat
         p[kn.P_DIV_TLON], p[kn.P_DIV_TLAT] = ep.divert_lon, ep.divert_lat
         p[kn.P_DIV_TIME], p[kn.P_VINIT] = ep.divert_time_s, ep.v_init
+        p[kn.P_VINIT0] = ep.state0[kn.S_V]
         # Mirror frame: tracks whose midpoint lies south of the equator are flown as their
         # mirror image; the midpoint of the great circle has z ~ sin(lat0) + sin(lat_target).
         mirrored = (self.scenario.simulation.mirror_frame
