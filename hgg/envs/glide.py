@@ -67,7 +67,10 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     are instead the error along the reference track (psi_ref) and to its left, so that it
     does not depend on which way the flight points either; the norm, and so the reward, are
     the same. A trained policy carries its frame (``policy.json``), and evaluation sets it in
-    every scenario the policy flies.
+    every scenario the policy flies. With the override ``vref_through_start=True`` V_init is
+    chosen per episode so that V_ref starts at the initial speed (the main recipe's setting
+    since round 29), and ``vref_decay_s=T`` returns it to the initial speed itself with time
+    constant T [s]; both are carried like the frame.
 
     With the override ``mirror_frame=True`` an episode whose track to the target is centred
     south of the equator (sin(lat0) + sin(lat_target) < 0, decided at the start) is observed
