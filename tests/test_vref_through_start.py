@@ -83,7 +83,10 @@ def test_an_export_manifest_says_which_profile_the_policy_reads():
     plain = observation_fields(get_scenario("Optim"))[0]["meaning"]
     scaled = observation_fields(apply_overrides(get_scenario("Optim"), ON))[0]["meaning"]
     assert "V_init the initial speed" in plain and "vref_through_start" not in plain
-    assert "vref_through_start" in scaled and "d0" in scaled
+    assert "vref_through_start" in scaled and "d0" in scaled and "vref_decay_s" not in scaled
+    decay = observation_fields(apply_overrides(get_scenario("Optim"),
+                                               {**ON, "vref_decay_s": 200.0}))[0]["meaning"]
+    assert "exp(-t / 200 s)" in decay and "vref_decay_s" in decay
 
 
 def test_the_scaled_profile_returns_to_the_papers_with_vref_decay_s():

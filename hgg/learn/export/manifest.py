@@ -49,7 +49,9 @@ def observation_fields(s: Scenario) -> list[dict[str, Any]]:
     profile = (f"|v_ref| = V_targ + (V_init - V_targ)(1 - exp(-d / {m.vref_tau_m:g} m)) (Eq. 18a), "
                + ("V_init = V_targ + (V0 - V_targ) / (1 - exp(-d0 / tau)) from the initial speed "
                   "V0 and range d0, so that |v_ref| starts at V0 (vref_through_start)"
-                  if m.vref_through_start else "V_init the initial speed"))
+                  if m.vref_through_start else "V_init the initial speed")
+               + (f"; V_init then returns to V0 as V0 + (V_init - V0) exp(-t / {m.vref_decay_s:g} s), "
+                  "t the flight time (vref_decay_s)" if m.vref_decay_s > 0 else ""))
     out: list[dict[str, Any]] = [{"name": f"v_err_{ax}", "unit": "m/s",
             "meaning": f"velocity-field error v - v_ref, {ax} component, in {frame}; {profile}"}
            for ax in axes]
