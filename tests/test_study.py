@@ -319,19 +319,25 @@ def test_reselect_and_apply_rule(tmp_path: Path) -> None:
         reselect(run)
 
 
+def _speed_rows(spec, optim_extra):
+    """study.csv rows: per recipe and seed, an Optim row at the bar (with ``optim_extra(x)``)
+    and a Val-PV7 row, from ``spec = {recipe: [(x, validation success), ...]}``."""
+    rows = []
+    for cfg, seeds in spec.items():
+        for seed, (x, val) in enumerate(seeds):
+            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
+                                                        "bar_steps": 1e6}
+            rows.append(base | {"scenario": "Optim", "success_pct": 100.0} | optim_extra(x))
+            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
+    return rows
+
+
 def test_recipe_choice_speed_tier() -> None:
     from hgg.experiments.study import recipe_choice
 
-    rows = []
     # a: both seeds at the bar, one kept slow; b: both at the bar and fast, weaker validation
     spec = {"a": [(60.0, 100.0), (30.0, 100.0)], "b": [(30.0, 99.0), (40.0, 99.5)]}
-    for cfg, seeds in spec.items():
-        for seed, (speed, val) in enumerate(seeds):
-            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
-                                                        "bar_steps": 1e6}
-            rows.append(base | {"scenario": "Optim", "success_pct": 100.0,
-                                "check_speed_err_mps": speed})
-            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
+    rows = _speed_rows(spec, lambda speed: {"check_speed_err_mps": speed})
     got = recipe_choice(pd.DataFrame(rows), ["a", "b"])
     assert got["recipe"].tolist() == ["b", "a"]
     assert got["seeds_at_speed"].tolist() == [2, 1]
@@ -427,19 +433,12 @@ def test_checks_at_speed_share_counts_from_the_first_check_at_the_bar() -> None:
 def test_recipe_choice_late_speed_key_before_validation() -> None:
     from hgg.experiments.study import recipe_choice
 
-    rows = []
     # both recipes: every seed at the bar and kept within 44 m/s; a's seed 1 had only its kept
     # check fast (25 % of its late checks), b learnt the speed (worst 90 %) with a weaker
     # validation; the late-speed key decides before validation
     spec = {"a": [(100.0, 100.0), (25.0, 100.0)], "b": [(90.0, 99.5), (100.0, 99.6)]}
-    for cfg, seeds in spec.items():
-        for seed, (late, val) in enumerate(seeds):
-            base = {c: None for c in STUDY_COLUMNS} | {"config": cfg, "seed": seed,
-                                                        "bar_steps": 1e6}
-            rows.append(base | {"scenario": "Optim", "success_pct": 100.0,
-                                "check_speed_err_mps": 40.0, "checks_at_speed_pct": late})
-            rows.append(base | {"scenario": "Val-PV7", "success_pct": val})
-    df = pd.DataFrame(rows)
+    df = pd.DataFrame(_speed_rows(spec, lambda late: {"check_speed_err_mps": 40.0,
+                                                      "checks_at_speed_pct": late}))
     got = recipe_choice(df, ["a", "b"])
     assert got["recipe"].tolist() == ["b", "a"]
     assert got["worst_checks_at_speed_pct"].tolist() == [90.0, 25.0]
