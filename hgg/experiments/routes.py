@@ -81,10 +81,10 @@ def fly_routes(out: str | Path, flown: Sequence[RouteFlown], seed: int = 0,
     pd.concat([t for runs in tracks.values() for t in runs]).to_csv(out / "tracks.csv",
                                                                      index=False)
     ground_tracks(tracks, out / "ground_tracks.png")
-    t7 = dict(beside or {}) | {f.label: frames[f.label] for f in flown if f.table7}
-    if any(f.table7 for f in flown):
-        common = min(f.episodes for f in flown if f.table7)
-        side = table7_beside(t7, list(TEST_SCENARIOS), common)
+    sided = [f for f in flown if f.table7]
+    if sided:
+        t7 = dict(beside or {}) | {f.label: frames[f.label] for f in sided}
+        side = table7_beside(t7, list(TEST_SCENARIOS), min(f.episodes for f in sided))
         side.to_csv(out / "table7.csv", index=False)
         (out / "table7.md").write_text(table7_markdown(side) + "\n")
     atomic_write_json(out / "provenance.json", provenance(
