@@ -28,7 +28,9 @@ def test_shipped_configs_load(name: str) -> None:
     cfg = load_config(ROOT / "zoo_configs" / name)
     assert cfg.n_envs == 64
     assert cfg.algo_kwargs["n_steps"] * cfg.n_envs == (8192 if "rollout128" in name else 16384)
-    assert cfg.env_kwargs["scenario"] == "Optim"
+    # the route recipe's ablations train on its own scenario (issue 22), the rest on Optim
+    want = "Train-Routes-8%" if name.startswith("ablations/routes") else "Optim"
+    assert cfg.env_kwargs["scenario"] == want
     assert cfg.normalize == {"norm_obs": True, "norm_reward": True}
     assert cfg.policy.__name__ in ("FusedLstmPolicy", "FusedGruPolicy")
     names = [n for n, _c, _k in cfg.callbacks]
@@ -38,7 +40,7 @@ def test_shipped_configs_load(name: str) -> None:
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
     main = load_config(MAIN)
-    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r29_vref_start.yml")
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r30_vref_decay.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):

@@ -37,8 +37,8 @@ FLOOR_FACTOR = 3.0
 """Terminal-miss agreement of a float32 export: this many times the float32 floor, how far
 the terminal miss of the same episodes already moves when each of torch's own float32 actions
 is changed at random by -1, 0 or +1 ulp (measured in the test, :func:`_ulp_floor`). Measured
-ratios of the exports' worst to that floor: 0.8 for round 26's policy, 2.4 for round 29's
-(docs/deploy.md)."""
+ratios of the exports' worst to that floor: 0.8 for round 26's policy, 2.4 for round 29's,
+1.4 for round 30's (docs/deploy.md)."""
 MISS_TOL_M = 0.01
 """Terminal-miss agreement of the float64 export with torch in float64 [m] (the issue's)."""
 

@@ -3,18 +3,20 @@
 # guidance steps, each resumed from the recurrent state stored in the rollout;
 # callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
 # frozen after 500k env steps, graded terminal terms on a hit, initial ranges drawn from
-# 7000-9000 km, Eq. 18a's speed profile scaled to pass through the start, 6M env steps; the
-# checks fly an exponential moving average of the policy's weights.
-#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 10
+# 7000-9000 km, Eq. 18a's speed profile scaled to pass through the start and returning to the
+# paper's over the first minutes, 6M env steps; the checks fly an exponential moving average of
+# the policy's weights.
+#   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 17
 #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# Its settings are those of zoo_configs/ablations/r29_vref_start.yml (docs/rounds/round29.md),
-# chosen in round 29 over r28_range_spread and round 26's r26_v3_avg (the main recipe until
-# then, whose settings differ in the speed term, the range spread, the profile and the 4M
-# steps) by the Optim checks and hgg's validation conditions alone: every one of its eight
-# seeds (10-17) kept arriving within the paper's 44 m/s from its first check at the bar on
-# (issue 25). That file also logs three Table 6 rows while training (selecting nothing) and
-# keeps every check's policy; neither changes the training (tests/test_train.py).
+# Its settings are those of zoo_configs/ablations/r30_vref_decay.yml (docs/rounds/round30.md),
+# chosen in round 30 over r29_vref_start (the main recipe until then, without the return to
+# Eq. 18a) by the Optim checks and hgg's validation conditions alone, on seeds 10-17: both
+# kept every check from the bar on within the paper's 44 m/s, and r30's worst validation
+# success was the higher (99.90 % against 99.65 %). Round 26's r26_v3_avg, the main recipe
+# before round 29, differs in the speed term, the range spread, the profile and the 4M steps.
+# That file also logs three Table 6 rows while training (selecting nothing) and keeps every
+# check's policy; neither changes the training (tests/test_train.py).
 # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
 # the Optim bar first, then (round 7's speed tier) a mean terminal speed error within the
 # paper's 44 m/s, then the worst success over the check and the validation conditions.
@@ -61,12 +63,16 @@ hgg/HypersonicGlide-v0:
   # Val-Range6750 stay outside it. With the range drawn, Eq. 18a's profile is scaled per
   # episode to start at the initial speed (Mission.vref_through_start, round 29): the paper's
   # starts 109 m/s below it at 8000 km and 231 m/s at 6500 km, and on shorter flights asked
-  # for a slow-down in the first minutes that only a dive could give. A policy carries the
-  # setting (policy.json), so evaluation flies every scenario with it.
+  # for a slow-down in the first minutes that only a dive could give. The scaled start then
+  # returns to the paper's profile with a 200 s time constant (Mission.vref_decay_s, round
+  # 30), so that the rest of the flight has Eq. 18a's energy budget: round 29's failures kept
+  # too much energy and ended past the target. A policy carries both settings (policy.json),
+  # so evaluation flies every scenario with them.
   env_kwargs:
     scenario: Optim
     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
-                range_spread_m: [-1.0e+6, 1.0e+6], vref_through_start: true}
+                range_spread_m: [-1.0e+6, 1.0e+6], vref_through_start: true,
+                vref_decay_s: 200.0}
   callback:
     - callbacks.episode_stats.EpisodeStatsCallback
     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
