@@ -5,9 +5,21 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import pytest
+
+from hgg.core.geometry import haversine
 from hgg.experiments.global_reach import reach_markdown, reach_table
-from hgg.model.randomisation import nominal_episode
-from hgg.model.route_draw import glide_bound_m, glide_reach_m
+from hgg.model.params import ParameterError, apply_overrides
+from hgg.model.randomisation import nominal_episode, sample_initial_conditions
+from hgg.model.route_draw import (
+    REACH_TABLE_LAT_DEG,
+    REACH_TABLE_PSI_DEG,
+    glide_bound_m,
+    glide_reach_m,
+    reach_at_m,
+    reach_table_m,
+)
 from hgg.model.scenarios import get_scenario
 
 
@@ -35,3 +47,42 @@ def test_reach_table_marks_the_targets_within_reach():
     assert t.range_km.between(5999.0, 9501.0).all()
     md = reach_markdown(t, {})
     assert "of 3 Global episodes" in md
+
+
+def test_reach_at_is_the_glide_at_the_grid_points_and_between_them():
+    """The tabulated reach equals the glide itself on its grid, and between grid points lies
+    within the neighbouring values (bilinear, periodic in heading across 360 deg)."""
+    s = get_scenario("Optim")
+    table = reach_table_m(s)
+    i, j = list(REACH_TABLE_LAT_DEG).index(40.0), list(REACH_TABLE_PSI_DEG).index(180.0)
+    assert table[i, j] == _reach(40.0, 180.0)
+    assert reach_at_m(s, math.radians(40.0), math.radians(180.0)) == table[i, j]
+    assert reach_at_m(s, math.radians(40.0), math.radians(180.0 + 360.0)) == table[i, j]
+    mid = reach_at_m(s, math.radians(45.0), math.radians(195.0))
+    corners = table[i:i + 2, j:j + 2]
+    assert corners.min() <= mid <= corners.max()
+    # across 0 deg: between the 330 and 0 deg columns
+    last = reach_at_m(s, math.radians(40.0), math.radians(345.0))
+    assert last == (table[i, -1] + table[i, 0]) / 2.0
+
+
+def test_target_within_reach_redraws_the_bearing_and_nothing_else():
+    """With Mission.target_within_reach every drawn Global target lies within the tabulated
+    reach of its start on its heading; without it a fifth of them do not (docs/routes.md);
+    the option needs a target placed by bearing."""
+    base = get_scenario("Global")
+    within = apply_overrides(base, {"target_within_reach": True})
+    beyond = {False: 0, True: 0}
+    for s in (base, within):
+        rng = np.random.default_rng(7)
+        ep0 = nominal_episode(s)
+        for _ in range(300):
+            ep = sample_initial_conditions(rng, s, ep0)
+            rng_m = haversine(ep.state0[1], ep.state0[2], ep.target_lon, ep.target_lat,
+                              s.earth.radius_m)
+            out = rng_m > reach_at_m(s, ep.state0[2], ep.state0[5]) * (1 + 1e-9)
+            beyond[s is within] += int(out)
+    assert beyond[True] == 0
+    assert beyond[False] > 30  # about a fifth of 300
+    with pytest.raises(ParameterError, match="target_within_reach needs"):
+        apply_overrides(get_scenario("Optim"), {"target_within_reach": True})

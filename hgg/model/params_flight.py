@@ -135,6 +135,12 @@ class Mission:
         target_bearing_deg: range of that bearing, clockwise from north [deg]. Great circles
             that would pass within 10 deg of a pole before the target are redrawn: Eq. 1's
             longitude and latitude are singular there.
+        target_within_reach: with ``target_by_bearing``, also redraw the bearing while the
+            range exceeds the nominal glider's wings-level reach from the start on that
+            heading (:func:`hgg.model.route_draw.reach_at_m`, tabulated over start latitude
+            and heading). The Earth's rotation puts long westward targets beyond any flight
+            (docs/routes.md, reachability); a training distribution that keeps them teaches
+            nothing with them. Not in the paper; for training distributions, not test rows.
         target_alt_m: target altitude h_targ [m].
         target_speed_mps: target speed V_targ [m/s].
         vref_tau_m: distance scale tau of the reference speed profile, Eq. 18a [m].
@@ -171,6 +177,7 @@ class Mission:
     target_lat_deg: tuple[float, float] = (-30.0, 30.0)
     target_by_bearing: bool = False
     target_bearing_deg: tuple[float, float] = (0.0, 360.0)
+    target_within_reach: bool = False
     target_alt_m: float = 25.0e3
     target_speed_mps: float = 1500.0
     vref_tau_m: float = 2000.0e3
@@ -198,6 +205,12 @@ class Mission:
             lo, hi = getattr(self, name)
             check(-89.0 <= lo and hi <= 89.0, f"Mission.{name} must lie within +-89 deg")
         check(self.target_speed_mps > 0, "Mission.target_speed_mps must be positive")
+        check(isinstance(self.target_within_reach, bool),
+               f"Mission.target_within_reach must be true or false, got "
+               f"{self.target_within_reach!r}")
+        check(not self.target_within_reach or self.target_by_bearing,
+               "Mission.target_within_reach needs Mission.target_by_bearing: it redraws the "
+               "bearing")
         check(self.vref_tau_m > 0, "Mission.vref_tau_m must be positive")
         check(0 < self.max_time_s < math.inf, "Mission.max_time_s must be positive and finite")
         check(isinstance(self.vref_profile, str), "Mission.vref_profile must be a path or ''")

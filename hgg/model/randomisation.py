@@ -151,6 +151,16 @@ def _by_bearing(s: Scenario, lon_deg: float, lat_deg: float, bearing_deg: float,
     return math.degrees(tlat), tlon, math.degrees(float(np.max(np.abs(lats))))
 
 
+def _within_reach(s: Scenario, placed: dict[str, object], range_m: float) -> bool:
+    """Whether ``range_m`` lies within the nominal glide's reach from the placed start on its
+    heading (``Mission.target_within_reach``)."""
+    from hgg.model.route_draw import reach_at_m  # it reaches nominal_episode for its table
+
+    state0 = placed["state0"]
+    assert isinstance(state0, tuple)
+    return range_m <= reach_at_m(s, float(state0[2]), float(state0[5]))
+
+
 POLE_LAT_MAX_DEG = 80.0
 """Highest latitude a great circle placed by bearing may reach before the target [deg]."""
 
@@ -239,11 +249,17 @@ def sample_initial_conditions(rng: np.random.Generator, s: Scenario, ep: Episode
     if m.target_by_bearing:
         for _ in range(1000):
             tlat, tlon, top = _by_bearing(s, lon, lat, _u(rng, m.target_bearing_deg), rng_m)
-            if top <= POLE_LAT_MAX_DEG:
-                return ep.replace(**_place(s, alt, speed, lon, lat, fpa, herr, tlat, rng_m, tlon))
+            if top > POLE_LAT_MAX_DEG:
+                continue
+            placed = _place(s, alt, speed, lon, lat, fpa, herr, tlat, rng_m, tlon)
+            if m.target_within_reach and not _within_reach(s, placed, rng_m):
+                continue
+            return ep.replace(**placed)
         raise ParameterError(
             f"no bearing in Mission.target_bearing_deg = {m.target_bearing_deg} keeps the great "
             f"circle from latitude {lat:.3f} deg within {POLE_LAT_MAX_DEG} deg of latitude"
+            + (f" with the target ({rng_m:.0f} m) within the glide's reach"
+               if m.target_within_reach else "")
         )
     reach = math.degrees(rng_m / s.earth.radius_m) - 1e-6
     lo = max(m.target_lat_deg[0], lat - reach)

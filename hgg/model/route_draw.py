@@ -34,7 +34,8 @@ from hgg.core.zones import NoFlyZone, check_zones, plan_route
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
 
-__all__ = ["episode_route", "glide_bound_m", "glide_reach_m", "offset_point"]
+__all__ = ["REACH_TABLE_LAT_DEG", "REACH_TABLE_PSI_DEG", "episode_route", "glide_bound_m",
+           "glide_reach_m", "offset_point", "reach_at_m", "reach_table_m"]
 
 
 def offset_point(lon0: float, lat0: float, tlon: float, tlat: float, frac: float,
@@ -104,6 +105,48 @@ def glide_reach_m(s: Scenario, state0: Sequence[float], mass_kg: float, area_m2:
         dist += float(haversine(x[kn.S_THETA], x[kn.S_PHI], xn[kn.S_THETA], xn[kn.S_PHI], re))
         x, t = xn, t + dt
     return dist
+
+
+REACH_TABLE_LAT_DEG = np.arange(-80.0, 80.5, 10.0)
+"""Start latitudes of :func:`reach_table_m` [deg]."""
+REACH_TABLE_PSI_DEG = np.arange(0.0, 360.0, 30.0)
+"""Start headings of :func:`reach_table_m`, the kernel's psi (0 east, 90 north) [deg]."""
+
+
+@functools.lru_cache(maxsize=8)
+def reach_table_m(s: Scenario) -> np.ndarray:
+    """:func:`glide_reach_m` of the nominal start on a grid of start latitude and heading [m].
+
+    Rows :data:`REACH_TABLE_LAT_DEG`, columns :data:`REACH_TABLE_PSI_DEG`; the start longitude
+    does not matter (the Earth is a rotating sphere). About 200 nominal glides, built once per
+    scenario and process (a few seconds).
+    """
+    from hgg.model.randomisation import nominal_episode  # the episode module imports this one
+
+    ep = nominal_episode(s.replace(waypoints_deg=(), zones_deg=(), lateral_at=(), zone_count=0))
+    x0 = list(ep.state0)
+    table = np.empty((len(REACH_TABLE_LAT_DEG), len(REACH_TABLE_PSI_DEG)))
+    for i, lat in enumerate(REACH_TABLE_LAT_DEG):
+        for j, psi in enumerate(REACH_TABLE_PSI_DEG):
+            x0[kn.S_PHI], x0[kn.S_PSI] = math.radians(lat), math.radians(psi)
+            table[i, j] = glide_reach_m(s, x0, ep.mass_kg, ep.area_m2)
+    return table
+
+
+def reach_at_m(s: Scenario, lat_rad: float, psi_rad: float) -> float:
+    """The nominal glider's wings-level reach from latitude ``lat_rad`` on heading ``psi_rad``
+    [m]: :func:`reach_table_m` interpolated bilinearly, periodic in heading."""
+    table = reach_table_m(s)
+    lat = min(max(math.degrees(lat_rad), REACH_TABLE_LAT_DEG[0]), REACH_TABLE_LAT_DEG[-1])
+    fi = (lat - REACH_TABLE_LAT_DEG[0]) / (REACH_TABLE_LAT_DEG[1] - REACH_TABLE_LAT_DEG[0])
+    i = min(int(fi), len(REACH_TABLE_LAT_DEG) - 2)
+    step = REACH_TABLE_PSI_DEG[1] - REACH_TABLE_PSI_DEG[0]
+    fj = (math.degrees(psi_rad) % 360.0) / step
+    j = int(fj) % len(REACH_TABLE_PSI_DEG)
+    j1 = (j + 1) % len(REACH_TABLE_PSI_DEG)
+    a, b = fi - i, fj - int(fj)
+    return float((1 - a) * ((1 - b) * table[i, j] + b * table[i, j1])
+                 + a * ((1 - b) * table[i + 1, j] + b * table[i + 1, j1]))
 
 
 def _lateral(rng: np.random.Generator, s: Scenario, start: tuple[float, float],
