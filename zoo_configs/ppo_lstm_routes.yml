@@ -1,19 +1,22 @@
-# The route policy (beyond the paper; issue 22, docs/routes.md): the shipped recipe
-# (zoo_configs/ablations/r26_v3_avg.yml: graded terminal miss and speed terms, frozen
-# statistics after 500k steps, weight-averaged checks) trained on Train-Routes instead of
-# Optim: the whole globe (start within +-70 deg, any bearing, 6000-9500 km) and, per episode,
-# a great circle, 0-3 lateral waypoints of up to 8 % of the range, or 0-2 no-fly zones
-# (Train-Routes-8%). The first run (seed 101, docs/study/routes/seed101) trained on
-# Train-Routes, whose waypoints of up to 28 % lie mostly beyond the 9.7 % the vehicle can fly
-# through at mid-route (docs/routes.md, reachability), with two validation conditions
-# beyond it as well; both were narrowed to what can be flown.
+# The route policy (beyond the paper; issue 22, docs/routes.md), trained on Train-Routes-8%:
+# the whole globe (start within +-70 deg, any bearing, 6000-9500 km) and, per episode, a great
+# circle, 0-3 lateral waypoints of up to 8 % of the range, or 0-2 no-fly zones; targets beyond
+# the nominal glider's reach from the start on its heading are redrawn
+# (Mission.target_within_reach: about a fifth of the globe's long westward targets, which no
+# flight reaches and which so taught nothing). On top of the main recipe of round 26
+# (graded terminal miss and speed terms, frozen statistics after 500k steps, weight-averaged
+# checks) it has what the main recipe learnt in rounds 27-30: the wider speed term and Eq.
+# 18a's profile scaled to start at the initial speed, returning to the paper's over 200 s.
+# Its settings are those of zoo_configs/ablations/routes_reach.yml, chosen on 2026-12-24 over
+# the route recipe before it (without the filter and the round 27-30 settings) and
+# zoo_configs/ablations/routes_r30.yml (without the filter) by the route validation
+# conditions alone, on seeds 102-104 (docs/routes.md).
 # Observation: the velocity-field error along and across the track ("track" frame: the same
 # error reads the same on any bearing) and the Earth's rotation vector (rotation inputs: the
 # Coriolis and transport terms change with latitude and heading).
-# Checks fly Train-Routes-8% on the check seeds and the route validation conditions, never a
-# test row:
-#   hgg study --config zoo_configs/ppo_lstm_routes.yml --seeds 101,102,103 --episodes 2000 \
-#       --out docs/study/routes --runs-dir runs/routes
+# Checks fly Train-Routes-8% (with the filter) on the check seeds and the route validation
+# conditions (without it), never a test row:
+#   hgg train --config zoo_configs/ppo_lstm_routes.yml --seed 102
 # Exponent numbers need a dot and a signed exponent (1.0e-3).
 hgg/HypersonicGlide-v0:
   n_envs: 64
@@ -42,8 +45,10 @@ hgg/HypersonicGlide-v0:
     activation_fn: tanh
   env_kwargs:
     scenario: Train-Routes-8%
-    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0,
-                velocity_error_frame: track, rotation_inputs: true}
+    overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
+                velocity_error_frame: track, rotation_inputs: true,
+                vref_through_start: true, vref_decay_s: 200.0,
+                target_within_reach: true}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}

@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ppo_lstm_routes.yml)
+# hgg train run config (block used, from zoo_configs/ablations/routes_reach.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 8000000
@@ -34,10 +34,13 @@ hgg/HypersonicGlide-v0:
     overrides:
       miss_bonus: 10.0
       miss_sigma_m: 150.0
-      speed_bonus: 5.0
-      speed_sigma_mps: 50.0
+      speed_bonus: 10.0
+      speed_sigma_mps: 100.0
       velocity_error_frame: track
       rotation_inputs: true
+      vref_through_start: true
+      vref_decay_s: 200.0
+      target_within_reach: true
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -64,22 +67,15 @@ hgg/HypersonicGlide-v0:
         after_steps: 1000000
 
 # --- source file ---
-# # The route policy (beyond the paper; issue 22, docs/routes.md): the shipped recipe
-# # (zoo_configs/ablations/r26_v3_avg.yml: graded terminal miss and speed terms, frozen
-# # statistics after 500k steps, weight-averaged checks) trained on Train-Routes instead of
-# # Optim: the whole globe (start within +-70 deg, any bearing, 6000-9500 km) and, per episode,
-# # a great circle, 0-3 lateral waypoints of up to 8 % of the range, or 0-2 no-fly zones
-# # (Train-Routes-8%). The first run (seed 101, docs/study/routes/seed101) trained on
-# # Train-Routes, whose waypoints of up to 28 % lie mostly beyond the 9.7 % the vehicle can fly
-# # through at mid-route (docs/routes.md, reachability), with two validation conditions
-# # beyond it as well; both were narrowed to what can be flown.
-# # Observation: the velocity-field error along and across the track ("track" frame: the same
-# # error reads the same on any bearing) and the Earth's rotation vector (rotation inputs: the
-# # Coriolis and transport terms change with latitude and heading).
-# # Checks fly Train-Routes-8% on the check seeds and the route validation conditions, never a
-# # test row:
-# #   hgg study --config zoo_configs/ppo_lstm_routes.yml --seeds 101,102,103 --episodes 2000 \
-# #       --out docs/study/routes --runs-dir runs/routes
+# # Route recipe, third try 'routes_reach' (issue 22, docs/routes.md): routes_r30 with the
+# # training targets kept within the glider's reach (Mission.target_within_reach: the bearing is
+# # redrawn while the range exceeds the nominal wings-level glide from the start on that
+# # heading). About a fifth of Train-Routes-8%'s targets (long, westward) lie beyond any flight
+# # (the reachability study), as the 28 % lateral offsets of the first route run did; those
+# # episodes pay only failure and teach nothing. Validation conditions and test rows keep their
+# # unfiltered draws. Same seeds as routes_r30 (102-104), chosen by the route validation
+# # conditions only:
+# #   hgg train --config zoo_configs/ablations/routes_reach.yml --seed N --runs-dir runs/routes_reach
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
@@ -108,8 +104,10 @@ hgg/HypersonicGlide-v0:
 #     activation_fn: tanh
 #   env_kwargs:
 #     scenario: Train-Routes-8%
-#     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 5.0, speed_sigma_mps: 50.0,
-#                 velocity_error_frame: track, rotation_inputs: true}
+#     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
+#                 velocity_error_frame: track, rotation_inputs: true,
+#                 vref_through_start: true, vref_decay_s: 200.0,
+#                 target_within_reach: true}
 #   callback:
 #   - callbacks.episode_stats.EpisodeStatsCallback
 #   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
