@@ -64,11 +64,17 @@ def glide_bound_m(s: Scenario) -> float:
     still be too long on a less favourable heading (the guidance then fails in flight, and the
     results say so).
     """
+    return _nominal_reach_m(s, 0.0, 0.0)
+
+
+def _nominal_reach_m(s: Scenario, lat_rad: float, psi_rad: float) -> float:
+    """:func:`glide_reach_m` of the scenario's nominal start (its route left out), moved to
+    latitude ``lat_rad`` and heading ``psi_rad`` [m]."""
     from hgg.model.randomisation import nominal_episode  # the episode module imports this one
 
     ep = nominal_episode(s.replace(waypoints_deg=(), zones_deg=(), lateral_at=(), zone_count=0))
     x0 = list(ep.state0)
-    x0[kn.S_PHI], x0[kn.S_PSI] = 0.0, 0.0
+    x0[kn.S_PHI], x0[kn.S_PSI] = lat_rad, psi_rad
     return glide_reach_m(s, x0, ep.mass_kg, ep.area_m2)
 
 
@@ -121,16 +127,8 @@ def reach_table_m(s: Scenario) -> np.ndarray:
     does not matter (the Earth is a rotating sphere). About 200 nominal glides, built once per
     scenario and process (a few seconds).
     """
-    from hgg.model.randomisation import nominal_episode  # the episode module imports this one
-
-    ep = nominal_episode(s.replace(waypoints_deg=(), zones_deg=(), lateral_at=(), zone_count=0))
-    x0 = list(ep.state0)
-    table = np.empty((len(REACH_TABLE_LAT_DEG), len(REACH_TABLE_PSI_DEG)))
-    for i, lat in enumerate(REACH_TABLE_LAT_DEG):
-        for j, psi in enumerate(REACH_TABLE_PSI_DEG):
-            x0[kn.S_PHI], x0[kn.S_PSI] = math.radians(lat), math.radians(psi)
-            table[i, j] = glide_reach_m(s, x0, ep.mass_kg, ep.area_m2)
-    return table
+    return np.array([[_nominal_reach_m(s, math.radians(lat), math.radians(psi))
+                      for psi in REACH_TABLE_PSI_DEG] for lat in REACH_TABLE_LAT_DEG])
 
 
 def reach_at_m(s: Scenario, lat_rad: float, psi_rad: float) -> float:
