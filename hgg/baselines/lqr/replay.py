@@ -17,13 +17,14 @@ from hgg.baselines.lqr.model import NX, casadi_dynamics
 from hgg.baselines.lqr.solution import Reference, reference_scenario
 from hgg.model import kernel as kn
 from hgg.model.params import Scenario
-from hgg.model.randomisation import nominal_episode
+from hgg.model.randomisation import Episode, nominal_episode
 from hgg.model.sim import BatchSim
 
 __all__ = ["reintegrate", "ode_check"]
 
 
-def reintegrate(ref: Reference, scenario: Scenario | None = None) -> dict[str, Any]:
+def reintegrate(ref: Reference, scenario: Scenario | None = None,
+                episode: Episode | None = None) -> dict[str, Any]:
     """Fly the reference's attitude profile open loop in hgg's simulator.
 
     Every guidance period [t_k, t_k + 5 s] the bank and AoA rates are held at the values that
@@ -33,13 +34,16 @@ def reintegrate(ref: Reference, scenario: Scenario | None = None) -> dict[str, A
     Args:
         ref: the reference.
         scenario: scenario to fly in (default: the mission's own, nominal model).
+        episode: the episode to start (default: the mission's nominal one); for a reference
+            solved from another start, such as a zone route's
+            (:mod:`hgg.baselines.lqr.zone_problem`), whose zones the simulator then monitors.
 
     Returns:
         The simulator's terminal ``info`` (``miss_m``, ``alt_err_m``, ``speed_err_mps``, ...)
         plus ``trajectory``: (K, 9) array of t and the 8 states at each guidance step.
     """
     s = scenario or reference_scenario(ref)
-    ep = nominal_episode(reference_scenario(ref))
+    ep = episode if episode is not None else nominal_episode(reference_scenario(ref))
     sim = BatchSim(s, 1)
     sim.load(0, ep)
     c = sim.C
