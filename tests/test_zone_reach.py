@@ -50,7 +50,7 @@ def test_zone_parameters_and_clearance_by_hand() -> None:
     zone = NoFlyZone(30 * D2R, 0.0, 200e3)
     zn = zp.ZoneNlp(P=zp.episode_problem(_equator_episode((zone,)), 10),
                     zones=np.array([[*unit_vector(zone.lon, zone.lat), zone.radius]]),
-                    solver=None, guess=np.zeros(0), lbx=np.zeros(0), ubx=np.zeros(0),
+                    solver=None, guess=np.zeros(0), initial=np.zeros(0), lbx=np.zeros(0), ubx=np.zeros(0),
                     lbg=np.zeros(0), ubg=np.zeros(0), phases=[], xv=None)
     p = zp.zone_parameters(zn, 0.5, margin_m=10e3)
     assert p[3] == pytest.approx(math.cos((100e3 + 10e3) / float(zn.P.re)), rel=1e-15)

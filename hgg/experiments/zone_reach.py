@@ -12,8 +12,10 @@ outside every zone. Each episode is asked:
 1. **pinned**: from the scenario's start heading (the route spline's tangent), first
    directly from the warm start, then, if IPOPT finds nothing, by continuation in the zones'
    radius (0, 0.5, 0.8, 1 of it);
-2. **free**: the same with the start heading free (a bound for a guidance that may also
-   choose its launch heading), only where (1) found nothing.
+2. **free**: where (1) found nothing, the same with the start heading free (a bound for a
+   guidance that may also choose its launch heading); and where that finds a flight, the
+   heading walked back from the free answer's to the scenario's, which tries the zones on
+   the sides the free answer passed them (``how`` = "from the free heading").
 
 A feasible answer is flown open loop in hgg's simulator (:func:`~hgg.baselines.lqr.replay.
 reintegrate` with the episode, so the simulator monitors the zones): its terminal miss and
@@ -60,10 +62,13 @@ from hgg.model.randomisation import Episode, sample_episode
 from hgg.model.scenarios import get_scenario
 from hgg.results.stats import wilson
 
-__all__ = ["CONTINUATION", "geometry", "ask", "reach_table", "reach_markdown", "main"]
+__all__ = ["CONTINUATION", "HEADING_STEPS", "geometry", "ask", "reach_table", "reach_markdown", "main"]
 
 CONTINUATION: tuple[float, ...] = (0.0, 0.5, 0.8, 1.0)
 """The zones' radius scales of the continuation, when the direct solve finds nothing."""
+
+HEADING_STEPS: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
+"""Fractions of the way from a free answer's start heading back to the scenario's."""
 
 
 def geometry(ep: Episode, re: float) -> dict[str, Any]:
@@ -96,39 +101,53 @@ def _answer(prefix: str, zn: zp.ZoneNlp, o: zp.ZoneOutcome, check: bool) -> dict
             f"{prefix}_heading_deg": math.degrees(o.heading),
             f"{prefix}_max_bank_deg": math.degrees(float(np.abs(o.x[:, kn.S_SIGMA]).max()))}
     if check:
-        info = reintegrate(zp.as_reference(zn, o), episode=zn.P.episode)
+        info = reintegrate(zp.as_reference(zn, o), episode=zp.start_episode(zn, o))
         flown = info["trajectory"][:, 1:]  # the states at every 5 s guidance step
         row |= {f"{prefix}_sim_miss_km": float(info.get("miss_m", math.nan)) / 1e3,
                 f"{prefix}_sim_clearance_km": zp.clearance_m(zn, flown) / 1e3}
     return row
 
 
+def _continued(zn: zp.ZoneNlp, heading: float | None) -> tuple[zp.ZoneOutcome, str]:
+    """The zones from ``heading``: directly from the current guess, then, if IPOPT finds
+    nothing, by continuation in their radius from a fresh guess (:data:`CONTINUATION`)."""
+    o = zp.solve(zn, zp.ZoneSettings(scale=1.0, heading=heading))
+    if o.success:
+        return o, "direct"
+    zn.guess = zn.initial.copy()
+    for sc in CONTINUATION:
+        o = zp.solve(zn, zp.ZoneSettings(scale=sc, heading=heading))
+        if not o.success:
+            break
+    return o, "continuation" if o.success else "-"
+
+
 def ask(ep: Episode, nodes: int = 40, check: bool = True) -> dict[str, Any]:
-    """The pinned and (where needed) free-heading questions for one episode."""
+    """The pinned and (where needed) free-heading questions for one episode.
+
+    Pinned first (:func:`_continued`). Where that finds nothing, the heading is freed; and
+    where the free start finds a flight, the heading is walked back from it to the
+    scenario's in :data:`HEADING_STEPS`, each step warm-started from the last: that tries
+    the zones on the sides the free answer passed them, which the planner's guess may not.
+    """
     wall0 = time.perf_counter()
-    P = zp.episode_problem(ep, nodes)
-    zn = zp.build(P)
-    o = zp.solve(zn, zp.ZoneSettings(scale=1.0))
-    how = "direct"
+    zn = zp.build(zp.episode_problem(ep, nodes))
+    o, how = _continued(zn, 0.0)
+    row: dict[str, Any] = {}
     if not o.success:
-        zn, how = zp.build(P), "continuation"
-        for sc in CONTINUATION:
-            o = zp.solve(zn, zp.ZoneSettings(scale=sc))
-            if not o.success:
-                break
-    row = {"how": how if o.success else "-", **_answer("pinned", zn, o, check)}
-    if not o.success:
-        zn = zp.build(P)
-        of = zp.solve(zn, zp.ZoneSettings(scale=1.0, free_heading=True))
-        if not of.success:
-            zn = zp.build(P)
-            for sc in CONTINUATION:
-                of = zp.solve(zn, zp.ZoneSettings(scale=sc, free_heading=True))
-                if not of.success:
-                    break
+        zn.guess = zn.initial.copy()
+        of, _ = _continued(zn, None)
         row |= _answer("free", zn, of, check)
+        if of.success:
+            h_free = of.heading
+            for lam in HEADING_STEPS:
+                o = zp.solve(zn, zp.ZoneSettings(scale=1.0, heading=(1.0 - lam) * h_free))
+                if not o.success:
+                    break
+            how = "from the free heading" if o.success else "-"
     else:
         row["free"] = True
+    row = {"how": how, **_answer("pinned", zn, o, check), **row}
     row["solve_s"] = time.perf_counter() - wall0
     return row
 

@@ -16,8 +16,8 @@ radius, from 0 to 1) needs no rebuild.
 **The model.** The nominal vehicle and atmosphere (``lat0``'s "Ideal-E" scenario, no
 dispersion, failure, lag or noise); the start state, start heading and target are the
 episode's (:func:`episode_problem`). The start heading is the route spline's tangent the
-scenario sets (:func:`hgg.model.randomisation.sample_route`), pinned, or free within
-+-90 deg (:attr:`ZoneSettings.free_heading`).
+scenario sets (:func:`hgg.model.randomisation.sample_route`), or another pinned value, or
+free within +-90 deg (:attr:`ZoneSettings.heading`).
 
 **The first guess** is :func:`~hgg.baselines.lqr.warm_start.warm_start_flight` flown on the
 episode with its waypoints, so it follows the planner's route around the zones: the program
@@ -46,7 +46,7 @@ from hgg.model import kernel as kn
 from hgg.model.randomisation import Episode
 
 __all__ = ["MAX_ZONES", "ZoneNlp", "ZoneSettings", "ZoneOutcome", "episode_problem", "build",
-           "solve"]
+           "solve", "start_episode", "as_reference", "clearance_m", "zone_parameters"]
 
 MAX_ZONES = 2
 """Zones a built program holds; an episode with fewer fills the rest with empty ones."""
@@ -73,12 +73,13 @@ class ZoneSettings:
 
     Attributes:
         scale: multiplier of every zone's radius (0: no zones; 1: the zones as drawn).
-        free_heading: free the start heading within +-90 deg of the episode's.
+        heading: the start heading relative to the episode's [rad] (0: the scenario's own
+            start); None: free within +-90 deg of it.
         margin_m: extra clearance added to every (scaled) radius [m].
     """
 
     scale: float = 1.0
-    free_heading: bool = False
+    heading: float | None = 0.0
     margin_m: float = 0.0
 
 
@@ -90,6 +91,7 @@ class ZoneNlp:
         P: the episode's numbers. zones: (k, 4) centres (unit vectors) and radii [m] of the
         episode's zones. solver: IPOPT, parameters (4 * MAX_ZONES,): centre and cos(arc) of
         each zone. guess: the current first guess (updated on success: continuation).
+        initial: the first guess from the warm-start flight, to start a question afresh.
         lbx, ubx, lbg, ubg: the program's bounds. zone_rows: the zone constraints' rows.
         phases: the phases' symbols (for the trajectory). xv: all variables.
     """
@@ -98,6 +100,7 @@ class ZoneNlp:
     zones: np.ndarray
     solver: Any
     guess: np.ndarray
+    initial: np.ndarray
     lbx: np.ndarray
     ubx: np.ndarray
     lbg: np.ndarray
@@ -139,7 +142,8 @@ def build(P: Problem, print_level: int = 0, max_iter: int = 1000) -> ZoneNlp:
          "ipopt": {"print_level": print_level, "max_iter": max_iter, "tol": 1e-8,
                    "mu_strategy": "adaptive", "sb": "yes"}})
     zones = np.array([[*unit_vector(z.lon, z.lat), z.radius] for z in ep.zones]).reshape(-1, 4)
-    return ZoneNlp(P=P, zones=zones, solver=solver, guess=np.concatenate(nlp.x_init),
+    x_init = np.concatenate(nlp.x_init)
+    return ZoneNlp(P=P, zones=zones, solver=solver, guess=x_init, initial=x_init.copy(),
                    lbx=np.concatenate(nlp.lbx), ubx=np.concatenate(nlp.ubx),
                    lbg=np.concatenate(nlp.lbg), ubg=np.concatenate(nlp.ubg),
                    phases=list(nlp.phases), xv=xv)
@@ -185,10 +189,12 @@ def solve(zn: ZoneNlp, st: ZoneSettings, keep: bool = True) -> ZoneOutcome:
     """Put one question to the built program, warm-started from the last converged answer."""
     P = zn.P
     lbx, ubx = zn.lbx.copy(), zn.ubx.copy()
-    if st.free_heading:
-        psi0 = float(P.x0[kn.S_PSI])
+    psi0 = float(P.x0[kn.S_PSI])  # phase 0's first node comes first, state-major
+    if st.heading is None:
         lbx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 - 0.5 * math.pi)
         ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + 0.5 * math.pi)
+    else:
+        lbx[kn.S_PSI] = ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + st.heading)
     x0 = np.clip(zn.guess, lbx, ubx)
     wall0 = time.perf_counter()
     res = zn.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=zn.lbg, ubg=zn.ubg,
@@ -240,8 +246,8 @@ def trajectory(zn: ZoneNlp, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
 
 
 def as_reference(zn: ZoneNlp, o: ZoneOutcome) -> Reference:
-    """An answer as a :class:`Reference` (its rates differentiated for ``xdot``), to be flown
-    open loop by :func:`hgg.baselines.lqr.replay.reintegrate` with the episode."""
+    """An answer as a :class:`Reference` (``xdot`` from the model at its points), to be flown
+    open loop by :func:`hgg.baselines.lqr.replay.reintegrate` with :func:`start_episode`."""
     P = zn.P
     xdot = np.asarray(P.f.map(len(o.t))(o.x.T, o.u.T)).T
     ep = P.episode
@@ -250,3 +256,9 @@ def as_reference(zn: ZoneNlp, o: ZoneOutcome) -> Reference:
                      t_switch=float(o.t[k]) if k else float(o.t[-1]),
                      target=(float(ep.target_lon), float(ep.target_lat)),
                      state0=o.x[0].copy(), info={})
+
+
+def start_episode(zn: ZoneNlp, o: ZoneOutcome) -> Episode:
+    """The program's episode started where the answer starts (its heading may differ from
+    the episode's when it was free or moved)."""
+    return zn.P.episode.replace(state0=tuple(float(v) for v in o.x[0]))
