@@ -47,7 +47,7 @@ from hgg.model.route_draw import glide_reach_m
 from hgg.model.scenarios import get_scenario
 from hgg.results.stats import wilson
 
-__all__ = ["reach_table", "main"]
+__all__ = ["reach_table", "read_flown", "main"]
 
 SCENARIO = "Global"
 
@@ -94,6 +94,21 @@ def reach_markdown(table: pd.DataFrame, flown: dict[str, pd.DataFrame]) -> str:
     return "\n".join(lines)
 
 
+def read_flown(folders: Sequence[str]) -> dict[str, pd.DataFrame]:
+    """Each controller results folder's ``episodes.csv``, by the folder's name.
+
+    Raises:
+        FileNotFoundError: a folder without an ``episodes.csv``.
+    """
+    flown = {}
+    for folder in folders:
+        path = Path(folder) / "episodes.csv"
+        if not path.is_file():
+            raise FileNotFoundError(f"--flown {folder}: no episodes.csv there")
+        flown[Path(folder).name] = pd.read_csv(path)
+    return flown
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Compute the reach table, join the flown results, write the files."""
     ap = argparse.ArgumentParser(prog="python -m hgg.experiments.global_reach",
@@ -107,12 +122,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
-    flown = {}
-    for folder in args.flown:
-        path = Path(folder) / "episodes.csv"
-        if not path.is_file():
-            ap.error(f"--flown {folder}: no episodes.csv there")
-        flown[Path(folder).name] = pd.read_csv(path)
+    try:
+        flown = read_flown(args.flown)
+    except FileNotFoundError as exc:
+        ap.error(str(exc))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

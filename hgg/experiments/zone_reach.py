@@ -57,6 +57,7 @@ from hgg.common.provenance import provenance
 from hgg.common.results_folder import write_provenance
 from hgg.core.geometry import haversine, unit_vector
 from hgg.evaluation.seeds import episode_seed
+from hgg.experiments.global_reach import read_flown
 from hgg.model import kernel as kn
 from hgg.model.randomisation import Episode, sample_episode
 from hgg.model.scenarios import get_scenario
@@ -226,12 +227,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
     if args.nodes < 10:
         ap.error(f"--nodes must be >= 10, got {args.nodes}")
-    flown = {}
-    for folder in args.flown:
-        path = Path(folder) / "episodes.csv"
-        if not path.is_file():
-            ap.error(f"--flown {folder}: no episodes.csv there")
-        flown[Path(folder).name] = pd.read_csv(path)
+    try:
+        flown = read_flown(args.flown)
+    except FileNotFoundError as exc:
+        ap.error(str(exc))
     try:
         get_scenario(args.scenario)
     except KeyError as exc:

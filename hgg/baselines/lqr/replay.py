@@ -34,9 +34,9 @@ def reintegrate(ref: Reference, scenario: Scenario | None = None,
     Args:
         ref: the reference.
         scenario: scenario to fly in (default: the mission's own, nominal model).
-        episode: the episode to start (default: the mission's nominal one); for a reference
+        episode: the episode to start (default: the mission's nominal one), for a reference
             solved from another start, such as a zone route's
-            (:mod:`hgg.baselines.lqr.zone_problem`), whose zones the simulator then monitors.
+            (:mod:`hgg.baselines.lqr.zone_problem`).
 
     Returns:
         The simulator's terminal ``info`` (``miss_m``, ``alt_err_m``, ``speed_err_mps``, ...)

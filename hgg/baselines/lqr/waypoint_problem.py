@@ -64,8 +64,9 @@ from hgg.core.routes import route_heading, waypoint_arrays
 from hgg.model import kernel as kn
 from hgg.model.route_draw import offset_point
 
-__all__ = ["EXTREME_EFFORT", "GATE_IN_HOLD", "GATE_AFTER_HOLD", "Gate", "Settings", "WaypointNlp", "gate_of",
-           "scenario_heading", "Outcome", "build", "solve"]
+__all__ = ["EXTREME_EFFORT", "GATE_IN_HOLD", "GATE_AFTER_HOLD", "Gate", "IpoptAnswer", "Settings",
+           "WaypointNlp", "bound_start_heading", "gate_of", "ipopt_answer", "scenario_heading",
+           "Outcome", "build", "solve"]
 
 EXTREME_EFFORT = 1e-4
 """Weight of the control effort (up to a few units) against the offset (a fraction of the
@@ -334,6 +335,50 @@ class Outcome:
     heading: float = 0.0
 
 
+def bound_start_heading(P: Problem, lbx: np.ndarray, ubx: np.ndarray,
+                        heading: float | None) -> None:
+    """Pin the start heading at ``heading`` [rad] from the mission's, or free it within
+    +-90 deg (None), in the bounds of a program whose phase 0 comes first (state-major)."""
+    psi0 = float(P.x0[kn.S_PSI])
+    if heading is None:
+        lbx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 - 0.5 * math.pi)
+        ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + 0.5 * math.pi)
+    else:
+        lbx[kn.S_PSI] = ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + heading)
+
+
+@dataclass(frozen=True)
+class IpoptAnswer:
+    """One solver call: the answer ``xs``, IPOPT's ``status``, whether it converged
+    (``success``: to tolerance or acceptably), its ``iterations``, the wall time ``wall_s``
+    [s] and the largest constraint violation (scaled units)."""
+
+    xs: np.ndarray
+    status: str
+    success: bool
+    iterations: int
+    wall_s: float
+    max_violation: float
+
+
+def ipopt_answer(solver: Any, x0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray,
+                 lbg: np.ndarray, ubg: np.ndarray, p: Any) -> IpoptAnswer:
+    """Call a built IPOPT solver (guess clipped to the bounds) and read its verdict."""
+    import time
+
+    wall0 = time.perf_counter()
+    res = solver(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+    wall = time.perf_counter() - wall0
+    stats = solver.stats()
+    status = str(stats.get("return_status"))
+    ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
+    xs, gs = np.asarray(res["x"]).ravel(), np.asarray(res["g"]).ravel()
+    viol = float(max(np.max(lbg - gs, initial=0.0), np.max(gs - ubg, initial=0.0)))
+    return IpoptAnswer(xs=xs, status=status, success=ok,
+                       iterations=int(stats.get("iter_count", -1)), wall_s=wall,
+                       max_violation=viol)
+
+
 def _bounds(wn: WaypointNlp, st: Settings) -> tuple[np.ndarray, ...]:
     """Variable and constraint bounds of one question (see :class:`Settings`)."""
     P, nlp = wn.P, wn.nlp
@@ -348,12 +393,7 @@ def _bounds(wn: WaypointNlp, st: Settings) -> tuple[np.ndarray, ...]:
     if not st.terminal:
         zlo, zhi = _phase_bounds(P, 1, "gate", False)  # a free phase's interior envelope
         lbx[wn.final_node], ubx[wn.final_node] = zlo[:, 1], zhi[:, 1]
-    psi0 = float(P.x0[kn.S_PSI])  # phase 0's first node comes first, state-major
-    if st.heading is None:
-        lbx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 - 0.5 * math.pi)
-        ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + 0.5 * math.pi)
-    else:
-        lbx[kn.S_PSI] = ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + st.heading)
+    bound_start_heading(P, lbx, ubx, st.heading)
     for start, count in wn.path_rows:  # blocks of (Qdot, q, n) per point, column-major
         ubg[start:start + count] = np.tile(np.asarray(st.margins, dtype=float), count // 3)
     if st.offset is None:
@@ -373,25 +413,15 @@ def solve(wn: WaypointNlp, st: Settings, guess: np.ndarray | None = None,
         guess: first guess (default: ``wn.guess``, the last converged answer).
         keep: on success, make the answer the next first guess (continuation).
     """
-    import time
-
     lbx, ubx, lbg, ubg = _bounds(wn, st)
-    x0 = np.clip(wn.guess if guess is None else guess, lbx, ubx)
-    wall0 = time.perf_counter()
-    res = wn.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg,
-                    p=[st.side, EXTREME_EFFORT] if st.offset is None else [0.0, 1.0])
-    wall = time.perf_counter() - wall0
-    stats = wn.solver.stats()
-    status = str(stats.get("return_status"))
-    ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
-    xs, gs = np.asarray(res["x"]).ravel(), np.asarray(res["g"]).ravel()
-    viol = float(max(np.max(lbg - gs, initial=0.0), np.max(gs - ubg, initial=0.0)))
-    if ok and keep:
-        wn.guess = xs
-    ref, t_gate = _trajectory(wn, xs)
-    return Outcome(status=status, success=ok, offset=float(xs[-1]),
-                   iterations=int(stats.get("iter_count", -1)), wall_s=wall,
-                   max_violation=viol, ref=ref, t_gate=t_gate,
+    a = ipopt_answer(wn.solver, wn.guess if guess is None else guess, lbx, ubx, lbg, ubg,
+                     [st.side, EXTREME_EFFORT] if st.offset is None else [0.0, 1.0])
+    if a.success and keep:
+        wn.guess = a.xs
+    ref, t_gate = _trajectory(wn, a.xs)
+    return Outcome(status=a.status, success=a.success, offset=float(a.xs[-1]),
+                   iterations=a.iterations, wall_s=a.wall_s,
+                   max_violation=a.max_violation, ref=ref, t_gate=t_gate,
                    heading=float(ref.x[0, kn.S_PSI] - wn.P.x0[kn.S_PSI]))
 
 

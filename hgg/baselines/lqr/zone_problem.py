@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,6 +40,7 @@ import numpy as np
 
 from hgg.baselines.lqr.solution import Reference
 from hgg.baselines.lqr.transcription import T_SCALE, Problem, setup, transcribe
+from hgg.baselines.lqr.waypoint_problem import bound_start_heading, ipopt_answer
 from hgg.core.geometry import unit_vector
 from hgg.model import kernel as kn
 from hgg.model.randomisation import Episode
@@ -189,27 +189,14 @@ def solve(zn: ZoneNlp, st: ZoneSettings, keep: bool = True) -> ZoneOutcome:
     """Put one question to the built program, warm-started from the last converged answer."""
     P = zn.P
     lbx, ubx = zn.lbx.copy(), zn.ubx.copy()
-    psi0 = float(P.x0[kn.S_PSI])  # phase 0's first node comes first, state-major
-    if st.heading is None:
-        lbx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 - 0.5 * math.pi)
-        ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + 0.5 * math.pi)
-    else:
-        lbx[kn.S_PSI] = ubx[kn.S_PSI] = P.zs(kn.S_PSI, psi0 + st.heading)
-    x0 = np.clip(zn.guess, lbx, ubx)
-    wall0 = time.perf_counter()
-    res = zn.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=zn.lbg, ubg=zn.ubg,
-                    p=zone_parameters(zn, st.scale, st.margin_m))
-    wall = time.perf_counter() - wall0
-    stats = zn.solver.stats()
-    status = str(stats.get("return_status"))
-    ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
-    xs, gs = np.asarray(res["x"]).ravel(), np.asarray(res["g"]).ravel()
-    viol = float(max(np.max(zn.lbg - gs, initial=0.0), np.max(gs - zn.ubg, initial=0.0)))
-    if ok and keep:
-        zn.guess = xs
-    t, x, u = trajectory(zn, xs)
-    return ZoneOutcome(status=status, success=ok, iterations=int(stats.get("iter_count", -1)),
-                       wall_s=wall, max_violation=viol, t=t, x=x, u=u,
+    bound_start_heading(P, lbx, ubx, st.heading)
+    a = ipopt_answer(zn.solver, zn.guess, lbx, ubx, zn.lbg, zn.ubg,
+                     zone_parameters(zn, st.scale, st.margin_m))
+    if a.success and keep:
+        zn.guess = a.xs
+    t, x, u = trajectory(zn, a.xs)
+    return ZoneOutcome(status=a.status, success=a.success, iterations=a.iterations,
+                       wall_s=a.wall_s, max_violation=a.max_violation, t=t, x=x, u=u,
                        clearance_m=clearance_m(zn, x),
                        heading=float(x[0, kn.S_PSI] - P.x0[kn.S_PSI]))
 
