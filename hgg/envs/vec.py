@@ -19,12 +19,12 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 )
 
 from hgg.model import kernel as kn
-from hgg.model.params import Scenario
+from hgg.model.params import ParameterError, Scenario, observation_size
 from hgg.model.randomisation import nominal_episode, randomisers
 from hgg.model.scenarios import get_scenario
 from hgg.model.sim import BatchSim, check_actions
 
-__all__ = ["GlideVecEnv", "ThreadChoice", "free_cores"]
+__all__ = ["GlideVecEnv", "ThreadChoice", "draw_scenarios", "free_cores"]
 
 #: fewest episodes for which the threaded kernel is tried: below, each of two threads would
 #: get at most two blocks of 8 lanes, too little work to pay for waking a thread
@@ -156,6 +156,69 @@ class ThreadChoice:
                 self._decide(False, "threaded steps slower than serial")
 
 
+def draw_scenarios(
+    main: Scenario,
+    num_envs: int,
+    mix: Sequence[Mapping[str, Any]] | None,
+    overrides: Mapping[str, Any] | None = None,
+    enforce_constraints: bool | None = None,
+) -> list[Scenario]:
+    """The scenario each of ``num_envs`` envs draws its episodes from.
+
+    Without a mix every env draws from ``main``. A mix hands the last envs to other
+    scenarios, in the order given (the first entry's envs follow ``main``'s): ``{"scenario": name, "envs": k, "overrides": {...}}``
+    gives ``k`` envs the named scenario with ``overrides`` applied and then the entry's own.
+    All the envs are stepped as one batch, so a mixed scenario may differ from ``main`` only
+    in what is drawn per episode (mission ranges, randomisation, routes): its kernel
+    constants, observation and episode length must be ``main``'s.
+
+    Raises:
+        ParameterError: a malformed entry, too many envs, or a scenario the batch cannot
+            carry (the message names the entry and what differs).
+    """
+    out = [main] * num_envs
+    if not mix:
+        return out
+    if isinstance(mix, (str, Mapping)) or not isinstance(mix, Sequence):
+        raise ParameterError(f"mix = {mix!r}: expected a list of {{scenario, envs, overrides}}")
+    c_main = kn.scenario_constants(main)
+    taken: list[Scenario] = []
+    for j, entry in enumerate(mix):
+        where = f"mix[{j}]"
+        if not isinstance(entry, Mapping) or set(entry) - {"scenario", "envs", "overrides"}:
+            raise ParameterError(f"{where} = {entry!r}: expected keys scenario, envs and "
+                                 "(optionally) overrides")
+        k = entry.get("envs")
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ParameterError(f"{where}.envs = {k!r}: expected a positive integer")
+        name = entry.get("scenario")
+        if not isinstance(name, str):
+            raise ParameterError(f"{where}.scenario = {name!r}: expected a scenario name")
+        own = entry.get("overrides") or {}
+        if not isinstance(own, Mapping):
+            raise ParameterError(f"{where}.overrides = {own!r}: expected a mapping")
+        try:
+            s = get_scenario(name, {**(overrides or {}), **own}, enforce_constraints)
+        except ParameterError as err:
+            raise ParameterError(f"{where} ({name}): {err}") from err
+        differs = [what for what, same in (
+            ("kernel constants (vehicle, actuator, target, reward, simulation)",
+             np.array_equal(kn.scenario_constants(s), c_main)),
+            ("observation size", observation_size(s) == observation_size(main)),
+            ("episode length", kn.max_guidance_steps(s) == kn.max_guidance_steps(main)),
+            ("mirror frame", s.simulation.mirror_frame == main.simulation.mirror_frame),
+        ) if not same]
+        if differs:
+            raise ParameterError(f"{where} ({name}) cannot share the batch with {main.name}: "
+                                 f"its {', '.join(differs)} differ")
+        taken += [s] * k
+    if len(taken) >= num_envs:
+        raise ParameterError(f"mix takes {len(taken)} of the {num_envs} envs; at least one "
+                             f"must draw from {main.name}")
+    out[num_envs - len(taken):] = taken
+    return out
+
+
 class GlideVecEnv(VecEnv):
     """N independent ``hgg/HypersonicGlide-v0`` episodes stepped together, compiled.
 
@@ -184,6 +247,10 @@ class GlideVecEnv(VecEnv):
             (never on a busy machine, never for small batches); ``"always"``: the threaded
             kernel at every step, whatever it costs (for benchmarks and tests). Results are
             identical either way. Off by default: in training the cores belong to torch.
+        mix: other scenarios for some of the envs, as :func:`draw_scenarios` reads them
+            (e.g. ``[{"scenario": "Optim", "envs": 16}]``: the last 16 envs draw Optim's
+            episodes). ``scenario`` stays the env's own (what checks fly); the mixed ones
+            change only what is drawn, and the envs they do not take keep their episodes.
     """
 
     def __init__(
@@ -194,6 +261,7 @@ class GlideVecEnv(VecEnv):
         enforce_constraints: bool | None = None,
         seed: int | None = None,
         parallel: bool | str = False,
+        mix: Sequence[Mapping[str, Any]] | None = None,
     ) -> None:
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
@@ -205,8 +273,10 @@ class GlideVecEnv(VecEnv):
         self.sim = BatchSim(s, num_envs, parallel=parallel == "always")
         #: the kernel choice of ``parallel=True`` (disabled for False and "always")
         self.threads = ThreadChoice(num_envs, parallel is True)
-        self._nominal = nominal_episode(s)
-        self._randomisers = randomisers(s)
+        #: the scenario each env draws its episodes from (``s`` unless ``mix`` says otherwise)
+        self.draws = draw_scenarios(s, num_envs, mix, overrides, enforce_constraints)
+        made = {id(d): (nominal_episode(d), randomisers(d)) for d in self.draws}
+        self._draw = [made[id(d)] for d in self.draws]
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._actions: np.ndarray | None = None
         self._t0 = time.perf_counter()
@@ -220,9 +290,9 @@ class GlideVecEnv(VecEnv):
     def _new_episode(self, i: int) -> None:
         rng = self._rngs[i]
         assert rng is not None
-        ep = self._nominal
-        for sample in self._randomisers:
-            ep = sample(rng, self.scenario, ep)
+        ep, samplers = self._draw[i]
+        for sample in samplers:
+            ep = sample(rng, self.draws[i], ep)
         self.sim.load(i, ep)
 
     def reset(self) -> VecEnvObs:

@@ -18,7 +18,10 @@ A config file maps an env id to one flat block of settings::
 Keys: the zoo's own (``n_envs``, ``n_timesteps``, ``normalize``, ``policy``,
 ``policy_kwargs``, ``env_kwargs``, ``callback``) and RecurrentPPO's keyword arguments. Every
 setting hgg adds lives in a callback's or the policy's keyword arguments, so the same file is
-accepted by ``python -m rl_zoo3.train --algo ppo_lstm``. ``policy_kwargs`` is plain data (no
+accepted by ``python -m rl_zoo3.train --algo ppo_lstm``. The one exception is
+``env_kwargs.mix`` (some of the envs drawing another scenario's episodes,
+:func:`hgg.envs.vec.draw_scenarios`): it needs to know each env's place in the batch, which
+only hgg's batched env does, so a config that uses it trains with ``hgg train`` alone. ``policy_kwargs`` is plain data (no
 Python to evaluate): class-valued entries are dotted paths or activation names that
 :mod:`hgg.learn.policies` resolves.
 
@@ -91,6 +94,7 @@ ENV_KEYS: dict[str, tuple[type, ...]] = {
     "scenario": (str,),
     "overrides": (dict, _NONE),
     "enforce_constraints": (bool, _NONE),
+    "mix": (list, _NONE),
 }
 
 POLICY_KEYS: dict[str, tuple[type, ...]] = {
