@@ -107,7 +107,7 @@ class EvalVecEnv(GlideVecEnv):
             return
         if self._record and i not in self.terminal_states:
             self.terminal_states[i] = (self.sim.state_info(i), self.sim.path_info(i))
-        self.sim.load(i, self._nominal)
+        self.sim.load(i, self._draw[i][0])  # its nominal episode
 
 
 def _row(info: dict[str, Any], ep: Any) -> dict[str, Any]:
