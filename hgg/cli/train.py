@@ -33,6 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--checkpoint", default=None,
         help="with --resume: continue from this checkpoint .zip of the run (default: newest)",
     )
+    parser.add_argument(
+        "--init-from", metavar="POLICY", default=None,
+        help="start a new run's network and observation statistics from this exported policy "
+        "folder (e.g. models/ppo_lstm_optim); its network and observation must be the config's",
+    )
     parser.add_argument("--runs-dir", default=str(RUNS_DIR), help="parent folder of run folders")
     parser.add_argument("--env-id", default=None, help="config block to use (default: hgg/HypersonicGlide-v0)")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
@@ -57,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
         threads=args.threads,
         argv=["hgg", "train", *sys.argv[2:]] if sys.argv[1:2] == ["train"] else None,
         checkpoint=args.checkpoint,
+        init_from=args.init_from,
     )
     print(f"run: {out['run_dir']}  steps: {out['timesteps']:,}  wall: {out['wall_s']:.0f} s")
     if out.get("verdict") is not None:

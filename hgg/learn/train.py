@@ -114,6 +114,7 @@ def train(
     checkpoint_freq: int | None = None,
     extra_callbacks: list[Any] | None = None,
     checkpoint: str | Path | None = None,
+    init_from: str | Path | None = None,
 ) -> dict[str, Any]:
     """Train (or resume) one run; returns a small summary (run dir, steps, wall time).
 
@@ -137,11 +138,15 @@ def train(
         extra_callbacks: more SB3 callbacks to run (after the configured ones).
         checkpoint: on resume, the checkpoint to continue from (default: the newest one);
             e.g. ``best_model.zip`` to branch from the best evaluated policy.
+        init_from: for a new run, an exported policy folder whose weights and observation
+            statistics the network starts from (:mod:`hgg.learn.warm_start`; recorded in
+            ``meta.json`` as ``init_from``).
 
     Raises:
         ConfigError: the config cannot be used (or cannot continue the run, or would keep no
             ``best/`` policy).
-        UsageError: no config for a new run, or a seed outside [0, 900).
+        UsageError: no config for a new run, a seed outside [0, 900), or ``init_from``
+            with ``resume``.
         RunFolderError: the run or checkpoint to resume from is missing.
     """
     import torch as th
@@ -153,7 +158,9 @@ def train(
     argv = list(sys.argv if argv is None else argv)
     env_id = env_id or DEFAULT_ENV_ID
     if resume is None:
-        seg = _start(config, seed, n_timesteps, runs_dir, env_id, threads)
+        seg = _start(config, seed, n_timesteps, runs_dir, env_id, threads, init_from)
+    elif init_from is not None:
+        raise UsageError("--init-from starts a new run; a resumed run continues its own network")
     else:
         seg = _take_up(Path(resume), config, n_timesteps, env_id, checkpoint)
     begin_segment(seg.run_dir, seg.meta, seg.index, argv, seg.env_seed,
@@ -181,8 +188,10 @@ def _judge(seg: _Segment) -> dict[str, Any]:
 
 
 def _start(config: str | Path | None, seed: int, n_timesteps: int | None,
-           runs_dir: str | Path, env_id: str, threads: int) -> _Segment:
-    """A new run: check the config, make the run folder, build envs and model."""
+           runs_dir: str | Path, env_id: str, threads: int,
+           init_from: str | Path | None = None) -> _Segment:
+    """A new run: check the config, make the run folder, build envs and model (from an
+    exported policy with ``init_from``, checked before the run folder is made)."""
     from hgg.learn.config import load_config
 
     if config is None:
@@ -192,12 +201,20 @@ def _start(config: str | Path | None, seed: int, n_timesteps: int | None,
         raise UsageError("seed must be in [0, 900) (training env seeds stay below 1,000,000)")
     total = int(n_timesteps) if n_timesteps is not None else cfg.n_timesteps
     check_a_best_can_be_kept(cfg, total, config)
+    env_seed = seed * 1000
+    env = make_env(cfg, env_seed)
+    start = None
+    if init_from is not None:  # checked before a run folder exists
+        from hgg.learn.warm_start import read_warm_start
+
+        start = read_warm_start(cfg, env.get_attr("scenario")[0], init_from)
     run_dir = make_run_dir(runs_dir, cfg.env_id, str(config), seed)
     write_config(run_dir / "config.yml", cfg, config)
     meta = new_meta(cfg, config, seed, total, threads)
-    env_seed = seed * 1000
-    env = make_env(cfg, env_seed)
     model = build_model(cfg, env, seed, str(run_dir / "tb"))
+    if start is not None:
+        start.apply(model)
+        meta["init_from"] = start.record
     return _Segment(run_dir, meta, cfg, seed, 0, env_seed, total, str(config), env, model)
 
 

@@ -1,0 +1,114 @@
+"""Warm start: a new run whose network and observation statistics begin as an exported policy's.
+
+rl-baselines3-zoo continues a saved agent with ``--trained-agent``; ``hgg train --init-from``
+does the same from hgg's exported policy folder (``models/...``, ``RUN/best``): the new run
+builds its model from its own config, then takes the folder's weights (actor and critic, and
+the action noise's log-std) and its observation statistics. The optimizer, the step counter,
+the schedules and the reward statistics start afresh, as in any new run.
+
+The statistics are held fixed for the whole run (:class:`FixedStatistics`): the network's
+weights were learnt on inputs scaled by them, and a warm-up that moved them would change what
+every weight means. The reward statistics are learnt as the config says (and frozen with the
+observation ones by ``FreezeNormalizationCallback``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+from hgg.learn.config import ConfigError
+from hgg.model.params import observation_settings
+
+__all__ = ["FixedStatistics", "WarmStart", "read_warm_start"]
+
+
+class FixedStatistics(RunningMeanStd):
+    """Running statistics that do not move: ``update`` is a no-op (saved and loaded as usual)."""
+
+    def update(self, arr: np.ndarray) -> None:  # noqa: ARG002  (the point is to ignore it)
+        return None
+
+
+@dataclass(frozen=True)
+class WarmStart:
+    """An exported policy checked against a run's config, ready to load into its model.
+
+    Attributes:
+        state: the network's ``state_dict`` (actor, critic, log-std).
+        norm: ``normalization.json`` (``{"norm_obs": False}`` where the folder has none).
+        record: what ``meta.json`` keeps: the folder, the SHA-256 of its ``policy.pt`` and the
+            steps the policy had been trained for.
+    """
+
+    state: dict[str, Any]
+    norm: dict[str, Any]
+    record: dict[str, Any]
+
+    def apply(self, model: Any) -> None:
+        """Give ``model`` (freshly built from the checked config) the policy's weights and,
+        fixed, its observation statistics."""
+        model.policy.load_state_dict(self.state)
+        vn = model.get_vec_normalize_env()
+        if vn is None or not self.norm.get("norm_obs"):
+            return
+        stats = FixedStatistics(shape=vn.observation_space.shape)
+        stats.mean = np.asarray(self.norm["mean"], dtype=np.float64)
+        stats.var = np.asarray(self.norm["var"], dtype=np.float64)
+        stats.count = float(self.norm.get("count", 1.0))
+        vn.obs_rms = stats
+        vn.clip_obs = float(self.norm.get("clip_obs", vn.clip_obs))
+        vn.epsilon = float(self.norm.get("epsilon", vn.epsilon))
+
+
+def read_warm_start(cfg: Any, scenario: Any, path: str | Path) -> WarmStart:
+    """Read the exported policy folder ``path`` and check it fits the run.
+
+    Args:
+        cfg: the run's checked config (its ``policy_name``, ``policy_kwargs`` and
+            ``normalize``).
+        scenario: the training envs' scenario (its observation settings must be the policy's).
+        path: the exported policy folder.
+
+    Raises:
+        ConfigError: the folder is not a policy, or its network, observation settings or
+            normalisation differ from the config's (each named).
+    """
+    from hgg.learn.policy_io.controller import PolicyLoadError
+    from hgg.learn.policy_io.folder import load_folder
+
+    src = Path(path)
+    where = f"--init-from {src}"
+    try:
+        ctrl = load_folder(src)
+        meta = json.loads((src / "policy.json").read_text())
+        norm_file = src / "normalization.json"
+        norm = json.loads(norm_file.read_text()) if norm_file.is_file() else {"norm_obs": False}
+    except (PolicyLoadError, OSError, ValueError) as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    if meta.get("policy_class") != cfg.policy_name:
+        raise ConfigError(f"{where}: policy class {meta.get('policy_class')} differs from the "
+                          f"config's {cfg.policy_name}")
+    if (meta.get("policy_kwargs") or {}) != dict(cfg.policy_kwargs):
+        raise ConfigError(f"{where}: policy_kwargs {meta.get('policy_kwargs')} differ from the "
+                          f"config's {dict(cfg.policy_kwargs)}")
+    want = observation_settings(scenario)
+    if ctrl.observation != want:
+        diff = {k: (ctrl.observation.get(k), v) for k, v in want.items()
+                if ctrl.observation.get(k) != v}
+        raise ConfigError(f"{where}: observation settings differ from the training envs' "
+                          f"(policy, envs): {diff}")
+    normalises = bool(cfg.normalize and cfg.normalize.get("norm_obs", True))
+    if bool(norm.get("norm_obs")) != normalises:
+        raise ConfigError(f"{where}: the policy was trained with norm_obs "
+                          f"{bool(norm.get('norm_obs'))}, the config has {normalises}")
+    digest = hashlib.sha256((src / "policy.pt").read_bytes()).hexdigest()
+    record = {"path": str(src), "policy_sha256": digest,
+              "num_timesteps": meta.get("num_timesteps")}
+    return WarmStart(ctrl.policy.state_dict(), norm, record)
