@@ -73,6 +73,23 @@ def test_a_warm_started_run_records_its_start_and_keeps_the_statistics(tmp_path)
     assert any(not th.equal(final[k], shipped[k]) for k in shipped)
 
 
+def test_a_config_may_reopen_the_exploration_noise(tmp_path):
+    from hgg.learn.build import build_model, make_env
+    from hgg.learn.warm_start import read_warm_start
+
+    kwargs = load_config(_config(tmp_path)).policy_kwargs | {"log_std_init": -1.0}
+    cfg = load_config(_config(tmp_path, policy_kwargs=kwargs))
+    env = make_env(cfg, 0)
+    model = build_model(cfg, env, 0, None)
+    start = read_warm_start(cfg, env.get_attr("scenario")[0], SHIPPED)
+    start.apply(model)
+    shipped = th.load(SHIPPED / "policy.pt", map_location="cpu", weights_only=True)
+    state = model.policy.state_dict()
+    assert th.equal(state["log_std"], th.full((2,), -1.0))
+    assert all(th.equal(v, shipped[k]) for k, v in state.items() if k != "log_std")
+    assert start.record["log_std_init"] == -1.0
+
+
 @pytest.mark.parametrize("changes, match", [
     ({"policy_kwargs": {"lstm_hidden_size": 8, "critic_hidden_size": 4,
                         "net_arch": {"pi": [8], "vf": [4]}}}, "policy_kwargs"),

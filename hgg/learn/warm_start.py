@@ -3,8 +3,9 @@
 rl-baselines3-zoo continues a saved agent with ``--trained-agent``; ``hgg train --init-from``
 does the same from hgg's exported policy folder (``models/...``, ``RUN/best``): the new run
 builds its model from its own config, then takes the folder's weights (actor and critic, and
-the action noise's log-std) and its observation statistics. The optimizer, the step counter,
-the schedules and the reward statistics start afresh, as in any new run.
+the action noise's log-std, unless the config sets ``log_std_init``: :data:`NOISE`) and its
+observation statistics. The optimizer, the step counter, the schedules and the reward
+statistics start afresh, as in any new run.
 
 The statistics are held fixed for the whole run (:class:`FixedStatistics`): the network's
 weights were learnt on inputs scaled by them, and a warm-up that moved them would change what
@@ -21,12 +22,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch as th
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 from hgg.learn.config import ConfigError
 from hgg.model.params import observation_settings
 
-__all__ = ["FixedStatistics", "WarmStart", "read_warm_start"]
+__all__ = ["NOISE", "FixedStatistics", "WarmStart", "read_warm_start"]
+
+NOISE = "log_std_init"
+"""The one network setting a warm start may change: with it in the config's
+``policy_kwargs``, the action noise's log-std starts there instead of at the policy's own (a
+converged policy's noise is too small to explore anything new)."""
 
 
 class FixedStatistics(RunningMeanStd):
@@ -95,9 +102,11 @@ def read_warm_start(cfg: Any, scenario: Any, path: str | Path) -> WarmStart:
     if meta.get("policy_class") != cfg.policy_name:
         raise ConfigError(f"{where}: policy class {meta.get('policy_class')} differs from the "
                           f"config's {cfg.policy_name}")
-    if (meta.get("policy_kwargs") or {}) != dict(cfg.policy_kwargs):
-        raise ConfigError(f"{where}: policy_kwargs {meta.get('policy_kwargs')} differ from the "
-                          f"config's {dict(cfg.policy_kwargs)}")
+    theirs = {k: v for k, v in (meta.get("policy_kwargs") or {}).items() if k != NOISE}
+    ours = {k: v for k, v in cfg.policy_kwargs.items() if k != NOISE}
+    if theirs != ours:
+        raise ConfigError(f"{where}: policy_kwargs {theirs} differ from the config's {ours} "
+                          f"({NOISE} aside)")
     want = observation_settings(scenario)
     if ctrl.observation != want:
         diff = {k: (ctrl.observation.get(k), v) for k, v in want.items()
@@ -108,7 +117,11 @@ def read_warm_start(cfg: Any, scenario: Any, path: str | Path) -> WarmStart:
     if bool(norm.get("norm_obs")) != normalises:
         raise ConfigError(f"{where}: the policy was trained with norm_obs "
                           f"{bool(norm.get('norm_obs'))}, the config has {normalises}")
+    state = ctrl.policy.state_dict()
     digest = hashlib.sha256((src / "policy.pt").read_bytes()).hexdigest()
     record = {"path": str(src), "policy_sha256": digest,
               "num_timesteps": meta.get("num_timesteps")}
-    return WarmStart(ctrl.policy.state_dict(), norm, record)
+    if NOISE in cfg.policy_kwargs:  # the config reopens the exploration noise
+        state["log_std"] = th.full_like(state["log_std"], float(cfg.policy_kwargs[NOISE]))
+        record[NOISE] = float(cfg.policy_kwargs[NOISE])
+    return WarmStart(state, norm, record)
