@@ -166,8 +166,9 @@ def draw_scenarios(
     """The scenario each of ``num_envs`` envs draws its episodes from.
 
     Without a mix every env draws from ``main``. A mix hands the last envs to other
-    scenarios, in the order given (the first entry's envs follow ``main``'s): ``{"scenario": name, "envs": k, "overrides": {...}}``
-    gives ``k`` envs the named scenario with ``overrides`` applied and then the entry's own.
+    scenarios, in the order given (the first entry's envs follow ``main``'s): an entry
+    ``{"scenario": name, "envs": k, "overrides": {...}}`` gives ``k`` envs the named scenario
+    with ``overrides`` applied and then the entry's own.
     All the envs are stepped as one batch, so a mixed scenario may differ from ``main`` only
     in what is drawn per episode (mission ranges, randomisation, routes): its kernel
     constants, observation and episode length must be ``main``'s.
