@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-__all__ = ["AT_LEAST", "BestSoFar", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "apply_rule",
+__all__ = ["AT_LEAST", "BestSoFar", "OPTIM_BAR", "PAPER_SPEED_ERR_MPS", "apply_rule", "kept_of",
            "meets_bar", "reselect", "selection_key", "within_bar"]
 
 OPTIM_BAR: dict[str, float] = {
@@ -77,6 +77,13 @@ def selection_key(summary: dict[str, Any], success_bar: float = 0.998,
                     float(summary["success_rate"]), -miss)
 
 
+def kept_of(checks: list[dict[str, Any]], success_bar: float = 0.998,
+            speed_bar_mps: float | None = None) -> dict[str, Any]:
+    """The check a rule keeps of ``checks`` (summaries in the order they were made): the best
+    :func:`selection_key`, the earlier of equal keys, as the callback keeps it."""
+    return max(checks, key=lambda c: selection_key(c, success_bar, speed_bar_mps))
+
+
 def reselect(run: str | Path, success_bar: float = 0.998,
              speed_bar_mps: float | None = None) -> dict[str, Any]:
     """The check a rule would have kept, from a finished run's ``evaluations.jsonl``.
@@ -101,8 +108,7 @@ def reselect(run: str | Path, success_bar: float = 0.998,
     checks = read_jsonl(Path(run) / "evaluations.jsonl")
     if not checks:
         raise FileNotFoundError(f"{run}: no checks in evaluations.jsonl")
-    # max() returns the first of equal keys, as the callback keeps the earlier check
-    return max(checks, key=lambda c: selection_key(c, success_bar, speed_bar_mps))
+    return kept_of(checks, success_bar, speed_bar_mps)
 
 
 def apply_rule(run: str | Path, dest: str | Path, success_bar: float = 0.998,

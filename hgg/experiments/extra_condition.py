@@ -42,7 +42,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
-from callbacks.selection import selection_key
+from callbacks.selection import PAPER_SPEED_ERR_MPS, kept_of, selection_key
 from hgg.common.atomic import read_jsonl
 from hgg.common.provenance import provenance
 from hgg.common.results_folder import write_provenance
@@ -53,8 +53,8 @@ from hgg.model.scenarios import VALIDATION_SEED, get_scenario
 
 __all__ = ["SPEED_BAR_MPS", "candidate_checks", "replay", "main"]
 
-SPEED_BAR_MPS = 44.0
-"""The rule's speed tier (the main recipe's ``speed_bar_mps``)."""
+SPEED_BAR_MPS = PAPER_SPEED_ERR_MPS
+"""The rule's speed tier (the main recipe's ``speed_bar_mps``: the paper's 44 m/s)."""
 
 
 def candidate_checks(checks: list[dict[str, Any]]) -> list[int]:
@@ -75,7 +75,7 @@ def replay(checks: list[dict[str, Any]], extra: dict[int, dict[str, Any]],
         if i in extra:
             c["validation"] = {**(c.get("validation") or {}), name: extra[i]}
         aug.append(c)
-    return max(aug, key=lambda c: selection_key(c, speed_bar_mps=SPEED_BAR_MPS))
+    return kept_of(aug, speed_bar_mps=SPEED_BAR_MPS)
 
 
 def _run_rows(run: Path, condition: str, overrides: dict[str, Any], name: str,
@@ -83,7 +83,7 @@ def _run_rows(run: Path, condition: str, overrides: dict[str, Any], name: str,
     checks = read_jsonl(run / "evaluations.jsonl")
     if not checks:
         raise FileNotFoundError(f"{run}: no checks in evaluations.jsonl")
-    own = max(checks, key=lambda c: selection_key(c, speed_bar_mps=SPEED_BAR_MPS))
+    own = kept_of(checks, speed_bar_mps=SPEED_BAR_MPS)
     extra: dict[int, dict[str, Any]] = {}
     rows = []
     tier = candidate_checks(checks)

@@ -16,7 +16,6 @@ observation ones by ``FreezeNormalizationCallback``).
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -88,16 +87,14 @@ def read_warm_start(cfg: Any, scenario: Any, path: str | Path) -> WarmStart:
             normalisation differ from the config's (each named).
     """
     from hgg.learn.policy_io.controller import PolicyLoadError
-    from hgg.learn.policy_io.folder import load_folder
+    from hgg.learn.policy_io.folder import load_folder, read_metadata
 
     src = Path(path)
     where = f"--init-from {src}"
     try:
         ctrl = load_folder(src)
-        meta = json.loads((src / "policy.json").read_text())
-        norm_file = src / "normalization.json"
-        norm = json.loads(norm_file.read_text()) if norm_file.is_file() else {"norm_obs": False}
-    except (PolicyLoadError, OSError, ValueError) as exc:
+        meta, norm = read_metadata(src)
+    except PolicyLoadError as exc:
         raise ConfigError(f"{where}: {exc}") from None
     if meta.get("policy_class") != cfg.policy_name:
         raise ConfigError(f"{where}: policy class {meta.get('policy_class')} differs from the "

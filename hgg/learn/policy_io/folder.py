@@ -19,7 +19,7 @@ import torch as th
 from hgg.learn.policy_io.controller import PolicyController, PolicyLoadError, check_observation
 from hgg.model.params import observation_size_of
 
-__all__ = ["ACT_DIM", "build_policy", "check_sizes", "load_folder"]
+__all__ = ["ACT_DIM", "build_policy", "check_sizes", "load_folder", "read_metadata"]
 
 ACT_DIM = 2
 """Actions the glide env takes (bank-angle rate and angle-of-attack rate)."""
@@ -60,7 +60,7 @@ def check_sizes(obs_dim: int, act_dim: int, where: Path,
         )
 
 
-def _read_metadata(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+def read_metadata(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
     """``policy.json`` and ``normalization.json`` (no statistics when it is absent)."""
     try:
         meta = json.loads((path / "policy.json").read_text())
@@ -92,7 +92,7 @@ def load_folder(path: Path) -> PolicyController:
     missing = [n for n in ("policy.pt", "policy.json") if not (path / n).is_file()]
     if missing:
         raise PolicyLoadError(f"{path}: not a policy folder (missing {', '.join(missing)})")
-    meta, norm = _read_metadata(path)
+    meta, norm = read_metadata(path)
     try:
         obs_dim, act_dim = int(meta["obs_dim"]), int(meta["act_dim"])
         cls_path, kwargs = meta["policy_class"], dict(meta.get("policy_kwargs") or {})
