@@ -7,9 +7,9 @@ PYTHON  := $(BIN)/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
 CONFIG  ?= zoo_configs/ppo_lstm_optim.yml
-# seed 10: the shipped policy's (on the project's VM, make train reproduced models/ppo_lstm_optim/
+# seed 14: the shipped policy's (on the project's VM, make train reproduced models/ppo_lstm_optim/
 # byte for byte; other CPUs or library builds may round differently)
-SEED    ?= 17
+SEED    ?= 14
 EPISODES ?= 5000
 WORKERS ?= 2
 # TensorBoard run for Figs. 4-5 (make figures LOGDIR=runs/<run>); default: newest under runs/

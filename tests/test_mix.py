@@ -1,4 +1,5 @@
-"""A mixed batch (``GlideVecEnv(mix=...)``): which env draws from which scenario, and errors."""
+"""A mixed batch (``GlideVecEnv(mix=...)``, ``ScenarioMix``): which env draws from which
+scenario, the same in hgg's batch and a zoo batch, and errors."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 
 from hgg.envs import GlideVecEnv
-from hgg.envs.vec import draw_scenarios
+from hgg.envs.mix import ScenarioMix, draw_scenarios
 from hgg.model.params import ParameterError
 from hgg.model.scenarios import get_scenario
 
@@ -87,3 +88,46 @@ def test_entries_take_the_last_envs_in_the_order_given():
 def test_a_bad_mix_is_refused_before_any_episode(mix, match):
     with pytest.raises(ParameterError, match=match):
         GlideVecEnv(4, "NFZ-1", overrides=OBS, mix=mix)
+
+
+def _starts(venv, n: int) -> list[tuple[float, ...]]:
+    """Each env's first episode, as (initial state, lift, drag, density, actuator gains)."""
+    venv.reset()
+    eps = venv.get_attr("episode") if not hasattr(venv, "sim") else venv.sim.episodes
+    return [tuple(e.state0) + (e.lift_scale, e.drag_scale, e.density_scale, e.gain_bank,
+                               e.gain_aoa) for e in eps[:n]]
+
+
+def test_a_zoo_batch_and_hggs_batch_draw_the_same_mixed_episodes():
+    """``ScenarioMix`` on a DummyVecEnv of ``hgg/HypersonicGlide-v0`` (what rl_zoo3 builds)
+    gives env i the episodes GlideVecEnv(mix=...) gives it, for the same seed."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import hgg  # noqa: F401  (registers the env id)
+    from hgg.envs import ENV_ID
+
+    harsh = [{"scenario": "Optim", "envs": 2,
+              "overrides": {"fail_prob": 1.0, "fail_bias": [-0.4, 0.0], "lift_var": 0.05}}]
+    n = 4
+    batch = GlideVecEnv(n, "Optim", seed=21, mix=harsh)
+    wrapped = ScenarioMix(GlideVecEnv(n, "Optim", seed=21), harsh)
+    zoo = ScenarioMix(make_vec_env(ENV_ID, n_envs=n, seed=21,
+                                   env_kwargs={"scenario": "Optim"}), harsh)
+    assert [d.name for d in zoo.draws] == ["Optim"] * n
+    assert [d.actuator.fail_prob for d in zoo.draws] == [0.5, 0.5, 1.0, 1.0]
+    want = _starts(batch, n)
+    assert _starts(wrapped.venv, n) == want
+    assert _starts(zoo.venv, n) == want
+    # the harsh envs fail both actuators in every episode; the others keep Optim's draws
+    assert all(max(w[-2:]) < 1.0 for w in want[2:])
+
+
+def test_a_gymnasium_env_refuses_a_mixed_scenario_with_other_randomisers():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import hgg  # noqa: F401
+    from hgg.envs import ENV_ID
+
+    venv = make_vec_env(ENV_ID, n_envs=2, seed=1, env_kwargs={"scenario": "Optim"})
+    with pytest.raises(ParameterError, match="same randomisers"):
+        ScenarioMix(venv, [{"scenario": "Optim", "envs": 1, "overrides": {"obs_noise": 0.05}}])

@@ -248,7 +248,8 @@ def test_rl_zoo3_accepts_the_config(tmp_path, name) -> None:
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo_lstm", "--env", ENV,
         "--gym-packages", "hgg", "--conf-file", str(ROOT / "zoo_configs" / name),
         "-n", "128", "--eval-freq", "-1", "--log-folder", str(tmp_path), "--seed", "1",
-        "-params", "n_envs:2", "n_steps:64", "batch_size:64", "n_epochs:1",
+        # 17 envs: the main config's mix hands the last 16 to its harsh draws (ScenarioMix)
+        "-params", "n_envs:17", "n_steps:8", "batch_size:68", "n_epochs:1",
     ]
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]

@@ -9,8 +9,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hgg.model.params import Scenario
-from hgg.model.randomisation import Episode, nominal_episode
+from hgg.model.params import ParameterError, Scenario
+from hgg.model.randomisation import Episode, nominal_episode, randomisers
 from hgg.model.scenarios import get_scenario
 from hgg.model.sim import BatchSim, check_actions
 
@@ -142,6 +142,9 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> None:
         s = get_scenario(scenario, overrides, enforce_constraints)
         self.scenario: Scenario = s
+        #: the arguments the scenario was made with (what a mixed scenario is made with too)
+        self.overrides = dict(overrides or {})
+        self.enforce_constraints = enforce_constraints
         self._sim = BatchSim(s, 1)
         self._nominal = nominal_episode(s)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(self._sim.n_obs,),
@@ -162,6 +165,26 @@ class GlideEnv(gym.Env[np.ndarray, np.ndarray]):
         self._sim.observe(np.zeros(1, dtype=np.int64))
         self._done = False
         return self._sim.OBS[0].copy(), self._info()
+
+    def draw_from(self, scenario: Scenario) -> None:
+        """Draw the episodes from ``scenario`` from the next reset on (a mixed batch's env).
+
+        The randomisation wrappers around this env (:func:`hgg.envs.make_env`) were chosen
+        for the first scenario and read :attr:`scenario` at each reset, so ``scenario`` must
+        switch on the same randomisers, and share the kernel (:func:`hgg.envs.mix.draw_scenarios`
+        checks that).
+
+        Raises:
+            ParameterError: ``scenario`` draws with other randomisers.
+        """
+        names = [[f.__name__ for f in randomisers(x)] for x in (self.scenario, scenario)]
+        if names[0] != names[1]:
+            raise ParameterError(
+                f"{scenario.name} is randomised by {names[1]} where this env's wrappers draw "
+                f"{names[0]}: a Gymnasium env can only take a mixed scenario with the same "
+                "randomisers (hgg.envs.GlideVecEnv takes any)")
+        self.scenario = scenario
+        self._nominal = nominal_episode(scenario)
 
     def _info(self) -> dict[str, Any]:
         return {"state": self._sim.state_info(0), "path": self._sim.path_info(0)}

@@ -18,13 +18,14 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+from hgg.envs.mix import draw_scenarios
 from hgg.model import kernel as kn
-from hgg.model.params import ParameterError, Scenario, observation_size
+from hgg.model.params import Scenario
 from hgg.model.randomisation import nominal_episode, randomisers
 from hgg.model.scenarios import get_scenario
 from hgg.model.sim import BatchSim, check_actions
 
-__all__ = ["GlideVecEnv", "ThreadChoice", "draw_scenarios", "free_cores"]
+__all__ = ["GlideVecEnv", "ThreadChoice", "free_cores"]
 
 #: fewest episodes for which the threaded kernel is tried: below, each of two threads would
 #: get at most two blocks of 8 lanes, too little work to pay for waking a thread
@@ -156,70 +157,6 @@ class ThreadChoice:
                 self._decide(False, "threaded steps slower than serial")
 
 
-def draw_scenarios(
-    main: Scenario,
-    num_envs: int,
-    mix: Sequence[Mapping[str, Any]] | None,
-    overrides: Mapping[str, Any] | None = None,
-    enforce_constraints: bool | None = None,
-) -> list[Scenario]:
-    """The scenario each of ``num_envs`` envs draws its episodes from.
-
-    Without a mix every env draws from ``main``. A mix hands the last envs to other
-    scenarios, in the order given (the first entry's envs follow ``main``'s): an entry
-    ``{"scenario": name, "envs": k, "overrides": {...}}`` gives ``k`` envs the named scenario
-    with ``overrides`` applied and then the entry's own.
-    All the envs are stepped as one batch, so a mixed scenario may differ from ``main`` only
-    in what is drawn per episode (mission ranges, randomisation, routes): its kernel
-    constants, observation and episode length must be ``main``'s.
-
-    Raises:
-        ParameterError: a malformed entry, too many envs, or a scenario the batch cannot
-            carry (the message names the entry and what differs).
-    """
-    out = [main] * num_envs
-    if not mix:
-        return out
-    if isinstance(mix, (str, Mapping)) or not isinstance(mix, Sequence):
-        raise ParameterError(f"mix = {mix!r}: expected a list of {{scenario, envs, overrides}}")
-    c_main = kn.scenario_constants(main)
-    taken: list[Scenario] = []
-    for j, entry in enumerate(mix):
-        where = f"mix[{j}]"
-        if not isinstance(entry, Mapping) or set(entry) - {"scenario", "envs", "overrides"}:
-            raise ParameterError(f"{where} = {entry!r}: expected keys scenario, envs and "
-                                 "(optionally) overrides")
-        k = entry.get("envs")
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ParameterError(f"{where}.envs = {k!r}: expected a positive integer")
-        name = entry.get("scenario")
-        if not isinstance(name, str):
-            raise ParameterError(f"{where}.scenario = {name!r}: expected a scenario name")
-        own = entry.get("overrides") or {}
-        if not isinstance(own, Mapping):
-            raise ParameterError(f"{where}.overrides = {own!r}: expected a mapping")
-        try:
-            s = get_scenario(name, {**(overrides or {}), **own}, enforce_constraints)
-        except ParameterError as err:
-            raise ParameterError(f"{where} ({name}): {err}") from err
-        differs = [what for what, same in (
-            ("kernel constants (vehicle, actuator, target, reward, simulation)",
-             np.array_equal(kn.scenario_constants(s), c_main)),
-            ("observation size", observation_size(s) == observation_size(main)),
-            ("episode length", kn.max_guidance_steps(s) == kn.max_guidance_steps(main)),
-            ("mirror frame", s.simulation.mirror_frame == main.simulation.mirror_frame),
-        ) if not same]
-        if differs:
-            raise ParameterError(f"{where} ({name}) cannot share the batch with {main.name}: "
-                                 f"its {', '.join(differs)} differ")
-        taken += [s] * k
-    if len(taken) >= num_envs:
-        raise ParameterError(f"mix takes {len(taken)} of the {num_envs} envs; at least one "
-                             f"must draw from {main.name}")
-    out[num_envs - len(taken):] = taken
-    return out
-
-
 class GlideVecEnv(VecEnv):
     """N independent ``hgg/HypersonicGlide-v0`` episodes stepped together, compiled.
 
@@ -274,10 +211,15 @@ class GlideVecEnv(VecEnv):
         self.sim = BatchSim(s, num_envs, parallel=parallel == "always")
         #: the kernel choice of ``parallel=True`` (disabled for False and "always")
         self.threads = ThreadChoice(num_envs, parallel is True)
+        #: the arguments the scenario was made with (what a mixed scenario is made with too)
+        self.overrides = dict(overrides or {})
+        self.enforce_constraints = enforce_constraints
         #: the scenario each env draws its episodes from (``s`` unless ``mix`` says otherwise)
-        self.draws = draw_scenarios(s, num_envs, mix, overrides, enforce_constraints)
-        made = {id(d): (nominal_episode(d), randomisers(d)) for d in self.draws}
-        self._draw = [made[id(d)] for d in self.draws]
+        self.draws: list[Scenario] = [s] * num_envs
+        self._draw = [(nominal_episode(s), randomisers(s))] * num_envs
+        for i, d in enumerate(draw_scenarios(s, num_envs, mix, overrides, enforce_constraints)):
+            if d is not s:
+                self.draw_from(d, i)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._actions: np.ndarray | None = None
         self._t0 = time.perf_counter()
@@ -295,6 +237,16 @@ class GlideVecEnv(VecEnv):
         for sample in samplers:
             ep = sample(rng, self.draws[i], ep)
         self.sim.load(i, ep)
+
+    def draw_from(self, scenario: Scenario, i: int) -> None:
+        """Env ``i`` draws its episodes from ``scenario`` from its next episode on.
+
+        ``scenario`` must share the batch's kernel (:func:`hgg.envs.mix.draw_scenarios`
+        checks it); as ``env_method("draw_from", scenario, indices=[i])`` this is what
+        :class:`hgg.envs.mix.ScenarioMix` calls.
+        """
+        self.draws[i] = scenario
+        self._draw[i] = (nominal_episode(scenario), randomisers(scenario))
 
     def reset(self) -> VecEnvObs:
         for i in range(self.num_envs):
@@ -367,6 +319,11 @@ class GlideVecEnv(VecEnv):
     ) -> list[Any]:
         if method_name == "state_info":
             return [self.sim.state_info(i) for i in self._indices(indices)]
+        if method_name == "draw_from":
+            (scenario,) = method_args
+            for i in self._indices(indices):
+                self.draw_from(scenario, i)
+            return [None for _ in self._indices(indices)]
         raise AttributeError(f"GlideVecEnv has no per-env method {method_name!r}")
 
     def env_is_wrapped(

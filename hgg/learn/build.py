@@ -23,12 +23,15 @@ def rollout_size(cfg: Any) -> int:
 
 
 def make_env(cfg: Any, env_seed: int, vecnorm_path: Path | None = None) -> Any:
-    """The training envs of a config, normalised as it says (or with saved statistics)."""
+    """The training envs of a config, wrapped and normalised as it says (or with saved
+    statistics); the wrappers go inside the normalisation, as the zoo puts them."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     from hgg.envs.vec import GlideVecEnv
 
     env: Any = GlideVecEnv(cfg.n_envs, seed=env_seed, **cfg.env_kwargs)
+    for _name, cls, kwargs in cfg.vec_env_wrappers:
+        env = cls(env, **kwargs)
     if vecnorm_path is not None:
         env = VecNormalize.load(str(vecnorm_path), env)
         env.training = True
@@ -66,7 +69,8 @@ def continued_settings(run_cfg: Any, new: Any, config: str | Path
     Raises:
         ConfigError: a key that may not change differs from the run's.
     """
-    for key in ("n_envs", "policy_name", "policy_kwargs", "normalize", "env_kwargs"):
+    for key in ("n_envs", "policy_name", "policy_kwargs", "normalize", "env_kwargs",
+                "vec_env_wrappers"):
         if getattr(new, key) != getattr(run_cfg, key):
             raise ConfigError(f"{config}: key {key} differs from the run's; cannot resume")
     if new.algo_kwargs.get("n_steps") != run_cfg.algo_kwargs.get("n_steps"):

@@ -16,14 +16,13 @@ A config file maps an env id to one flat block of settings::
         - callbacks.kl_servo.KLServoCallback: {kl_target: 0.001}
 
 Keys: the zoo's own (``n_envs``, ``n_timesteps``, ``normalize``, ``policy``,
-``policy_kwargs``, ``env_kwargs``, ``callback``) and RecurrentPPO's keyword arguments. Every
-setting hgg adds lives in a callback's or the policy's keyword arguments, so the same file is
-accepted by ``python -m rl_zoo3.train --algo ppo_lstm``. The one exception is
-``env_kwargs.mix`` (some of the envs drawing another scenario's episodes,
-:func:`hgg.envs.vec.draw_scenarios`): it needs to know each env's place in the batch, which
-only hgg's batched env does, so a config that uses it trains with ``hgg train`` alone. ``policy_kwargs`` is plain data (no
-Python to evaluate): class-valued entries are dotted paths or activation names that
-:mod:`hgg.learn.policies` resolves.
+``policy_kwargs``, ``env_kwargs``, ``callback``, ``vec_env_wrapper``) and RecurrentPPO's
+keyword arguments. Every setting hgg adds lives in a callback's, a wrapper's or the policy's
+keyword arguments, so the same file is accepted by ``python -m rl_zoo3.train --algo
+ppo_lstm``. ``vec_env_wrapper`` wraps the training envs before normalisation, as the zoo
+does; a mixed batch (:class:`hgg.envs.mix.ScenarioMix`) is made that way.
+``policy_kwargs`` is plain data (no Python to evaluate): class-valued entries are dotted
+paths or activation names that :mod:`hgg.learn.policies` resolves.
 
 An unknown key or a value of the wrong type raises :class:`ConfigError` naming the key.
 """
@@ -57,6 +56,7 @@ ZOO_KEYS: dict[str, tuple[type, ...]] = {
     "policy_kwargs": (dict,),
     "env_kwargs": (dict, _NONE),
     "callback": (str, list, dict, _NONE),
+    "vec_env_wrapper": (str, list, dict, _NONE),
 }
 
 #: RecurrentPPO keyword arguments a config may set, and their accepted YAML types
@@ -94,7 +94,6 @@ ENV_KEYS: dict[str, tuple[type, ...]] = {
     "scenario": (str,),
     "overrides": (dict, _NONE),
     "enforce_constraints": (bool, _NONE),
-    "mix": (list, _NONE),
 }
 
 POLICY_KEYS: dict[str, tuple[type, ...]] = {
@@ -140,6 +139,8 @@ class TrainConfig:
         normalize: ``VecNormalize`` keyword arguments, or ``None`` for no normalisation.
         env_kwargs: keyword arguments of the env (``scenario``, ``overrides``, ...).
         callbacks: ``(dotted name, class, kwargs)`` per configured callback, in order.
+        vec_env_wrappers: ``(dotted name, class, kwargs)`` per ``VecEnvWrapper`` around the
+            training envs, innermost first.
         block: the raw settings block (for saving with a run).
         source: the file it came from, if any.
     """
@@ -154,6 +155,7 @@ class TrainConfig:
     normalize: dict[str, Any] | None
     env_kwargs: dict[str, Any]
     callbacks: list[tuple[str, type, dict[str, Any]]] = field(default_factory=list)
+    vec_env_wrappers: list[tuple[str, type, dict[str, Any]]] = field(default_factory=list)
     block: dict[str, Any] = field(default_factory=dict)
     source: str | None = None
 
@@ -205,15 +207,16 @@ def _schedule(name: str, value: Any, src: str) -> Any:
     )
 
 
-def _callbacks(value: Any, src: str) -> list[tuple[str, type, dict[str, Any]]]:
-    from stable_baselines3.common.callbacks import BaseCallback
-
+def _dotted_entries(value: Any, key: str, base: type, src: str
+                    ) -> list[tuple[str, type, dict[str, Any]]]:
+    """A zoo list of classes (``callback``, ``vec_env_wrapper``): each entry a dotted name or
+    a one-key mapping ``{name: {kwargs}}``; every class a ``base``, every keyword its own."""
     if value is None:
         return []
     entries = value if isinstance(value, list) else [value]
     out = []
     for i, entry in enumerate(entries):
-        where = f"callback[{i}]"
+        where = f"{key}[{i}]"
         if isinstance(entry, str):
             name, kwargs = entry, dict[str, Any]()
         elif isinstance(entry, dict) and len(entry) == 1:
@@ -230,8 +233,8 @@ def _callbacks(value: Any, src: str) -> list[tuple[str, type, dict[str, Any]]]:
             cls = import_dotted(name)
         except ImportError as exc:
             raise ConfigError(f"{src}: key {where}: cannot import {name!r}: {exc}") from None
-        if not (inspect.isclass(cls) and issubclass(cls, BaseCallback)):
-            raise ConfigError(f"{src}: key {where}: {name!r} is not an SB3 BaseCallback")
+        if not (inspect.isclass(cls) and issubclass(cls, base)):
+            raise ConfigError(f"{src}: key {where}: {name!r} is not an SB3 {base.__name__}")
         params = inspect.signature(cls.__init__).parameters
         if not any(p.kind is p.VAR_KEYWORD for p in params.values()):
             for key in kwargs:
@@ -339,6 +342,9 @@ def parse_config(
     Raises:
         ConfigError: on anything unusable; the message names the offending key.
     """
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
     src = source
     block = _settings_block(data, env_id, src)
     normalize = _normalize(block, src)
@@ -357,7 +363,9 @@ def parse_config(
         algo_kwargs=algo_kwargs,
         normalize=normalize,
         env_kwargs=env_kwargs,
-        callbacks=_callbacks(block.get("callback"), src),
+        callbacks=_dotted_entries(block.get("callback"), "callback", BaseCallback, src),
+        vec_env_wrappers=_dotted_entries(block.get("vec_env_wrapper"), "vec_env_wrapper",
+                                         VecEnvWrapper, src),
         block=dict(block),
         source=source,
     )

@@ -41,11 +41,13 @@ hgg/HypersonicGlide-v0:
     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
                 range_spread_m: [-1.0e+6, 1.0e+6],
                 vref_through_start: true, vref_decay_s: 200.0}
-    mix:
-    - scenario: Optim
-      envs: 16
-      overrides: {fail_prob: 1.0, fail_bias: [-0.4, 0.0], lift_var: 0.05, drag_var: 0.05,
-                  density_var: 0.05}
+  vec_env_wrapper:
+  - hgg.envs.mix.ScenarioMix:
+      mix:
+      - scenario: Optim
+        envs: 16
+        overrides: {fail_prob: 1.0, fail_bias: [-0.4, 0.0], lift_var: 0.05, drag_var: 0.05,
+                    density_var: 0.05}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}

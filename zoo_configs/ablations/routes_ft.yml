@@ -43,10 +43,12 @@ hgg/HypersonicGlide-v0:
     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
                 vref_through_start: true, vref_decay_s: 200.0,
                 target_within_reach: true}
-    mix:
-    - scenario: Optim
-      envs: 16
-      overrides: {range_spread_m: [-1.0e+6, 1.0e+6], target_within_reach: false}
+  vec_env_wrapper:
+  - hgg.envs.mix.ScenarioMix:
+      mix:
+      - scenario: Optim
+        envs: 16
+        overrides: {range_spread_m: [-1.0e+6, 1.0e+6], target_within_reach: false}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}

@@ -40,10 +40,12 @@ hgg/HypersonicGlide-v0:
                 velocity_error_frame: track, rotation_inputs: true,
                 vref_through_start: true, vref_decay_s: 200.0,
                 target_within_reach: true}
-    mix:
-    - scenario: Optim
-      envs: 16
-      overrides: {range_spread_m: [-1.0e+6, 1.0e+6], target_within_reach: false}
+  vec_env_wrapper:
+  - hgg.envs.mix.ScenarioMix:
+      mix:
+      - scenario: Optim
+        envs: 16
+        overrides: {range_spread_m: [-1.0e+6, 1.0e+6], target_within_reach: false}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}

@@ -1,0 +1,102 @@
+"""Learning from a teacher inside the reward: a penalty on the distance to its action.
+
+:class:`TeacherReward` wraps the training envs (a config's ``vec_env_wrapper``, inside the
+normalisation, so it sees raw observations and rewards). At every step a teacher, any hgg
+controller (the NPC by default, :func:`hgg.evaluation.build_controller`), is asked what it
+would command from the state the *learner* is in, and the learner's reward is lowered by
+
+    weight * |clip(a, -1, 1) - a_teacher|^2
+
+(both actions in [-1, 1]^2, the env's action units). The teacher never flies: the learner's
+actions move the vehicle, so the teacher labels the states the learner visits (DAgger's
+distribution; Ross et al., 2011), and the penalty turns those labels into a dense signal that
+PPO follows like any other reward term. The task reward stays as it was, so the learner may
+beat its teacher where the two disagree.
+
+The wrapper must sit on an hgg :class:`~hgg.envs.vec.GlideVecEnv` (the teacher reads its
+navigation state, as in evaluation), possibly through other wrappers such as
+:class:`~hgg.envs.mix.ScenarioMix`. When an episode of an env it applies to ends, its info
+holds ``teacher_gap``, the episode's mean squared distance to the teacher's action.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvStepReturn, VecEnvWrapper
+
+__all__ = ["TeacherReward"]
+
+
+class TeacherReward(VecEnvWrapper):
+    """Lower the reward by ``weight`` times the squared distance to a teacher's action.
+
+    Args:
+        venv: the training envs, an hgg ``GlideVecEnv`` (possibly wrapped).
+        teacher: the controller kind, as ``hgg eval --controller`` takes it (``"npc"``,
+            ``"lqr"``, ``"policy"`` with ``path``, ``"module:factory"``).
+        path: the teacher's model or variant (``hgg eval --model``), or None.
+        weight: the penalty per unit of squared action distance; positive [reward units].
+        envs: how many envs, counted from the first, learn from the teacher (None: all).
+            With a :class:`~hgg.envs.mix.ScenarioMix` the mixed envs are the last ones, so
+            ``envs`` can keep the teacher to the batch's own scenario.
+
+    Raises:
+        ValueError: a non-positive weight, a bad ``envs``, or envs that are not hgg's.
+    """
+
+    def __init__(self, venv: VecEnv, teacher: str = "npc", path: str | None = None,
+                 weight: float = 1.0, envs: int | None = None) -> None:
+        super().__init__(venv)
+        from hgg.envs.vec import GlideVecEnv
+        from hgg.evaluation import build_controller
+
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not weight > 0:
+            raise ValueError(f"weight = {weight!r}: expected a positive number")
+        n = venv.num_envs
+        if envs is not None and (isinstance(envs, bool) or not isinstance(envs, int)
+                                 or not 1 <= envs <= n):
+            raise ValueError(f"envs = {envs!r}: expected an integer from 1 to {n}")
+        if not isinstance(venv.unwrapped, GlideVecEnv):
+            raise ValueError(f"TeacherReward needs hgg's GlideVecEnv (the teacher reads its "
+                             f"state), got {type(venv.unwrapped).__name__}")
+        self.glide = venv.unwrapped
+        self.teacher = build_controller(teacher, path)
+        self.weight = float(weight)
+        self.mask = np.zeros(n, dtype=bool)
+        self.mask[: n if envs is None else envs] = True
+        self._target: np.ndarray | None = None
+        self._actions: np.ndarray | None = None
+        self._gap_sum = np.zeros(n)
+        self._steps = np.zeros(n)
+
+    def _ask(self, obs: np.ndarray, starts: np.ndarray) -> None:
+        self._target = np.asarray(self.teacher.act(obs, self.glide, starts), dtype=np.float64)
+
+    def reset(self) -> Any:
+        obs = self.venv.reset()
+        self.teacher.reset(self.num_envs)
+        self._gap_sum[:] = 0.0
+        self._steps[:] = 0.0
+        self._ask(obs, np.ones(self.num_envs, dtype=bool))
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
+        self.venv.step_async(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        assert self._target is not None and self._actions is not None, "reset() first"
+        gap = np.sum((self._actions - self._target) ** 2, axis=1)
+        rewards = rewards - self.weight * gap * self.mask
+        self._gap_sum += gap
+        self._steps += 1
+        for i in np.flatnonzero(self.mask & dones):
+            infos[i]["teacher_gap"] = float(self._gap_sum[i] / self._steps[i])
+        self._gap_sum[dones] = 0.0
+        self._steps[dones] = 0.0
+        # ended rows were reset by the env: their new observation starts a new episode
+        self._ask(obs, np.asarray(dones, dtype=bool))
+        return obs, rewards.astype(np.float32), dones, infos

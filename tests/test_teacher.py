@@ -1,0 +1,87 @@
+"""``TeacherReward``: the penalty is the squared distance to the teacher's action, on the
+envs it names, and nothing else changes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hgg.envs import GlideVecEnv
+from hgg.learn.teacher import TeacherReward
+
+
+def _fly(env, actions_of, steps: int):
+    """Rewards, dones and infos of ``steps`` steps; ``actions_of(env)`` gives each action."""
+    env.reset()
+    out = []
+    for _ in range(steps):
+        a = actions_of(env)
+        _, r, d, i = env.step(a)
+        out.append((a, r, d, i))
+    return out
+
+
+def test_the_penalty_is_weight_times_the_squared_distance_on_the_named_envs():
+    weight, delta = 0.7, np.array([0.3, -0.2])
+    taught = TeacherReward(GlideVecEnv(4, "Optim", seed=8), "npc", weight=weight, envs=3)
+    plain = GlideVecEnv(4, "Optim", seed=8)
+    asked = []
+
+    def off_the_teacher(e):  # the teacher's action plus a fixed offset, in the action box
+        asked.append(e._target.copy())
+        return np.clip(e._target + delta, -1, 1).astype(np.float32)
+
+    run = _fly(taught, off_the_teacher, 120)
+    plain.reset()
+    for (a, r, _d, _i), target in zip(run, asked, strict=True):
+        _, r0, _, _ = plain.step(a)
+        gap = np.sum((a.astype(np.float64) - target) ** 2, axis=1)
+        assert np.all(gap[:3] > 0.01)
+        np.testing.assert_allclose(r0[:3] - r[:3], weight * gap[:3], atol=2e-6)
+        assert r[3] == r0[3]  # env 3 is not taught
+
+
+def test_flying_the_teacher_costs_nothing_and_each_end_reports_the_gap():
+    taught = TeacherReward(GlideVecEnv(3, "Optim", seed=2), "npc", weight=2.0)
+    plain = GlideVecEnv(3, "Optim", seed=2)
+    run = _fly(taught, lambda e: e._target.astype(np.float32), 400)
+    plain.reset()
+    ends = 0
+    for a, r, d, infos in run:
+        _, r0, d0, _ = plain.step(a)
+        np.testing.assert_allclose(r, r0, atol=1e-5)
+        np.testing.assert_array_equal(d, d0)
+        for i in np.flatnonzero(d):
+            assert infos[i]["teacher_gap"] == pytest.approx(0.0, abs=1e-12)
+            ends += 1
+    assert ends >= 3  # every env ended at least one episode (about 300 steps each)
+
+
+def test_a_policy_off_the_teacher_pays_for_it():
+    taught = TeacherReward(GlideVecEnv(2, "Optim", seed=3), "npc", weight=1.0)
+    run = _fly(taught, lambda e: np.zeros((2, 2), np.float32), 400)
+    gaps = [i["teacher_gap"] for _a, _r, d, infos in run for i in infos if "teacher_gap" in i]
+    assert gaps and min(gaps) > 0.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"weight": 0.0}, "weight = 0.0"),
+    ({"weight": -1.0}, "weight = -1.0"),
+    ({"weight": True}, "weight = True"),
+    ({"envs": 0}, "envs = 0"),
+    ({"envs": 5}, "envs = 5"),
+    ({"envs": 1.5}, "envs = 1.5"),
+])
+def test_bad_settings_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        TeacherReward(GlideVecEnv(4, "Optim", seed=1), "npc", **kw)
+
+
+def test_it_needs_hggs_batched_env():
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import hgg  # noqa: F401
+    from hgg.envs import ENV_ID
+
+    with pytest.raises(ValueError, match="needs hgg's GlideVecEnv"):
+        TeacherReward(make_vec_env(ENV_ID, n_envs=2, seed=1), "npc")
