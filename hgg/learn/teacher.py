@@ -71,7 +71,7 @@ class TeacherReward(VecEnvWrapper):
         self._gap_sum = np.zeros(n)
         self._steps = np.zeros(n)
 
-    def _ask(self, obs: np.ndarray, starts: np.ndarray) -> None:
+    def _ask(self, obs: Any, starts: np.ndarray) -> None:
         self._target = np.asarray(self.teacher.act(obs, self.glide, starts), dtype=np.float64)
 
     def reset(self) -> Any:

@@ -41,6 +41,19 @@ hgg/HypersonicGlide-v0:
       - 1000000.0
       vref_through_start: true
       vref_decay_s: 200.0
+  vec_env_wrapper:
+  - hgg.envs.mix.ScenarioMix:
+      mix:
+      - scenario: Optim
+        envs: 16
+        overrides:
+          fail_prob: 1.0
+          fail_bias:
+          - -0.4
+          - 0.0
+          lift_var: 0.05
+          drag_var: 0.05
+          density_var: 0.05
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -73,17 +86,16 @@ hgg/HypersonicGlide-v0:
 # # callbacks/truncated_bptt.py), an entropy bonus of 0.01, observation and reward statistics
 # # frozen after 500k env steps, graded terminal terms on a hit, initial ranges drawn from
 # # 7000-9000 km, Eq. 18a's speed profile scaled to pass through the start and returning to the
-# # paper's over the first minutes, 6M env steps; the checks fly an exponential moving average of
-# # the policy's weights.
-# #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 17
+# # paper's over the first minutes, a quarter of the envs drawing harsher episodes than any test
+# # row, 6M env steps; the checks fly an exponential moving average of the policy's weights.
+# #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 14
 # #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 # #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# # Its settings are those of zoo_configs/ablations/r30_vref_decay.yml (docs/rounds/round30.md),
-# # chosen in round 30 over r29_vref_start (the main recipe until then, without the return to
-# # Eq. 18a) by the Optim checks and hgg's validation conditions alone, on seeds 10-17: both
-# # kept every check from the bar on within the paper's 44 m/s, and r30's worst validation
-# # success was the higher (99.90 % against 99.65 %). Round 26's r26_v3_avg, the main recipe
-# # before round 29, differs in the speed term, the range spread, the profile and the 4M steps.
+# # Its settings are those of zoo_configs/ablations/r34_harsh_mix.yml (docs/rounds/round34.md),
+# # chosen in round 34 over r30_vref_decay (the main recipe until then, without the harsh
+# # quarter) by the Optim checks and hgg's validation conditions alone, on seeds 10-17: the
+# # worst validation success was the higher (99.95 % against 99.90 %). Round 30 had chosen
+# # r30_vref_decay over r29_vref_start (without the profile's return to Eq. 18a) the same way.
 # # That file also logs three Table 6 rows while training (selecting nothing) and keeps every
 # # check's policy; neither changes the training (tests/test_train.py).
 # # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
@@ -142,6 +154,20 @@ hgg/HypersonicGlide-v0:
 #     overrides: {miss_bonus: 10.0, miss_sigma_m: 150.0, speed_bonus: 10.0, speed_sigma_mps: 100.0,
 #                 range_spread_m: [-1.0e+6, 1.0e+6], vref_through_start: true,
 #                 vref_decay_s: 200.0}
+#   # The last 16 of the 64 envs draw harsher episodes than any test row (round 34): both
+#   # actuators failed in every episode, to a gain of 0.6-1.0 (Optim: each with probability 0.5,
+#   # 0.7-1.0), and lift, drag and density spread 5 % (Optim: 3 %). Round 31 found Short's and
+#   # PV=10's few losses in 10,000 made of a weakened actuator or a lift-to-drag ratio a few per
+#   # cent off; here such a flight is in every rollout, and the test rows lie inside what training
+#   # saw. The wrapper (hgg.envs.mix.ScenarioMix) tells those envs their scenario, in hgg's batch
+#   # and in the zoo's alike; checks, validation conditions and the rule are unchanged.
+#   vec_env_wrapper:
+#     - hgg.envs.mix.ScenarioMix:
+#         mix:
+#           - scenario: Optim
+#             envs: 16
+#             overrides: {fail_prob: 1.0, fail_bias: [-0.4, 0.0], lift_var: 0.05, drag_var: 0.05,
+#                         density_var: 0.05}
 #   callback:
 #     - callbacks.episode_stats.EpisodeStatsCallback
 #     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
