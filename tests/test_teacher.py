@@ -1,5 +1,5 @@
-"""``TeacherReward``: the penalty is the squared distance to the teacher's action, on the
-envs it names, and nothing else changes."""
+"""``TeacherReward``: the bonus is weight * exp(-|a - a_teacher|^2 / width^2) on the envs it
+names, and nothing else changes."""
 
 from __future__ import annotations
 
@@ -21,9 +21,10 @@ def _fly(env, actions_of, steps: int):
     return out
 
 
-def test_the_penalty_is_weight_times_the_squared_distance_on_the_named_envs():
-    weight, delta = 0.7, np.array([0.3, -0.2])
-    taught = TeacherReward(GlideVecEnv(4, "Optim", seed=8), "npc", weight=weight, envs=3)
+def test_the_bonus_falls_with_the_squared_distance_on_the_named_envs():
+    weight, width, delta = 0.7, 0.4, np.array([0.3, -0.2])
+    taught = TeacherReward(GlideVecEnv(4, "Optim", seed=8), "npc", weight=weight, width=width,
+                           envs=3)
     plain = GlideVecEnv(4, "Optim", seed=8)
     asked = []
 
@@ -37,11 +38,13 @@ def test_the_penalty_is_weight_times_the_squared_distance_on_the_named_envs():
         _, r0, _, _ = plain.step(a)
         gap = np.sum((a.astype(np.float64) - target) ** 2, axis=1)
         assert np.all(gap[:3] > 0.01)
-        np.testing.assert_allclose(r0[:3] - r[:3], weight * gap[:3], atol=2e-6)
+        np.testing.assert_allclose(r[:3] - r0[:3], weight * np.exp(-gap[:3] / width**2),
+                                   atol=2e-6)
+        assert np.all(r[:3] - r0[:3] < weight * np.exp(-0.01 / width**2) + 1e-6)
         assert r[3] == r0[3]  # env 3 is not taught
 
 
-def test_flying_the_teacher_costs_nothing_and_each_end_reports_the_gap():
+def test_flying_the_teacher_earns_the_whole_bonus_and_each_end_reports_the_gap():
     taught = TeacherReward(GlideVecEnv(3, "Optim", seed=2), "npc", weight=2.0)
     plain = GlideVecEnv(3, "Optim", seed=2)
     run = _fly(taught, lambda e: e._target.astype(np.float32), 400)
@@ -49,7 +52,7 @@ def test_flying_the_teacher_costs_nothing_and_each_end_reports_the_gap():
     ends = 0
     for a, r, d, infos in run:
         _, r0, d0, _ = plain.step(a)
-        np.testing.assert_allclose(r, r0, atol=1e-5)
+        np.testing.assert_allclose(r - r0, 2.0, atol=1e-5)
         np.testing.assert_array_equal(d, d0)
         for i in np.flatnonzero(d):
             assert infos[i]["teacher_gap"] == pytest.approx(0.0, abs=1e-12)
@@ -57,7 +60,7 @@ def test_flying_the_teacher_costs_nothing_and_each_end_reports_the_gap():
     assert ends >= 3  # every env ended at least one episode (about 300 steps each)
 
 
-def test_a_policy_off_the_teacher_pays_for_it():
+def test_a_policy_off_the_teacher_is_told_how_far_off():
     taught = TeacherReward(GlideVecEnv(2, "Optim", seed=3), "npc", weight=1.0)
     run = _fly(taught, lambda e: np.zeros((2, 2), np.float32), 400)
     gaps = [i["teacher_gap"] for _a, _r, d, infos in run for i in infos if "teacher_gap" in i]
@@ -68,6 +71,7 @@ def test_a_policy_off_the_teacher_pays_for_it():
     ({"weight": 0.0}, "weight = 0.0"),
     ({"weight": -1.0}, "weight = -1.0"),
     ({"weight": True}, "weight = True"),
+    ({"width": 0.0}, "width = 0.0"),
     ({"envs": 0}, "envs = 0"),
     ({"envs": 5}, "envs = 5"),
     ({"envs": 1.5}, "envs = 1.5"),

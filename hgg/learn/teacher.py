@@ -1,17 +1,20 @@
-"""Learning from a teacher inside the reward: a penalty on the distance to its action.
+"""Learning from a teacher inside the reward: a bonus for acting as it would.
 
 :class:`TeacherReward` wraps the training envs (a config's ``vec_env_wrapper``, inside the
 normalisation, so it sees raw observations and rewards). At every step a teacher, any hgg
 controller (the NPC by default, :func:`hgg.evaluation.build_controller`), is asked what it
-would command from the state the *learner* is in, and the learner's reward is lowered by
+would command from the state the *learner* is in, and the learner's reward gains
 
-    weight * |clip(a, -1, 1) - a_teacher|^2
+    weight * exp(-|clip(a, -1, 1) - a_teacher|^2 / width^2)
 
 (both actions in [-1, 1]^2, the env's action units). The teacher never flies: the learner's
 actions move the vehicle, so the teacher labels the states the learner visits (DAgger's
-distribution; Ross et al., 2011), and the penalty turns those labels into a dense signal that
+distribution; Ross et al., 2011), and the bonus turns those labels into a dense signal that
 PPO follows like any other reward term. The task reward stays as it was, so the learner may
-beat its teacher where the two disagree.
+beat its teacher where the two disagree. The term is a bonus in [0, weight], shaped as Eq.
+20's velocity term, and not a penalty: a per-step penalty larger than the task reward would
+pay the learner to end its episodes early, which is what a first try with
+``-weight * |a - a_teacher|^2`` learnt (episodes shortened from 80 to 60-75 steps over 1.3M).
 
 The wrapper must sit on an hgg :class:`~hgg.envs.vec.GlideVecEnv` (the teacher reads its
 navigation state, as in evaluation), possibly through other wrappers such as
@@ -30,14 +33,16 @@ __all__ = ["TeacherReward"]
 
 
 class TeacherReward(VecEnvWrapper):
-    """Lower the reward by ``weight`` times the squared distance to a teacher's action.
+    """Add a bonus that falls with the squared distance to a teacher's action.
 
     Args:
         venv: the training envs, an hgg ``GlideVecEnv`` (possibly wrapped).
         teacher: the controller kind, as ``hgg eval --controller`` takes it (``"npc"``,
             ``"lqr"``, ``"policy"`` with ``path``, ``"module:factory"``).
         path: the teacher's model or variant (``hgg eval --model``), or None.
-        weight: the penalty per unit of squared action distance; positive [reward units].
+        weight: the bonus for the teacher's own action; positive [reward units per step].
+        width: the action distance at which the bonus has fallen to 1/e of ``weight``;
+            positive [action units].
         envs: how many envs, counted from the first, learn from the teacher (None: all).
             With a :class:`~hgg.envs.mix.ScenarioMix` the mixed envs are the last ones, so
             ``envs`` can keep the teacher to the batch's own scenario.
@@ -47,13 +52,14 @@ class TeacherReward(VecEnvWrapper):
     """
 
     def __init__(self, venv: VecEnv, teacher: str = "npc", path: str | None = None,
-                 weight: float = 1.0, envs: int | None = None) -> None:
+                 weight: float = 1.0, width: float = 0.5, envs: int | None = None) -> None:
         super().__init__(venv)
         from hgg.envs.vec import GlideVecEnv
         from hgg.evaluation import build_controller
 
-        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not weight > 0:
-            raise ValueError(f"weight = {weight!r}: expected a positive number")
+        for name, value in (("weight", weight), ("width", width)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise ValueError(f"{name} = {value!r}: expected a positive number")
         n = venv.num_envs
         if envs is not None and (isinstance(envs, bool) or not isinstance(envs, int)
                                  or not 1 <= envs <= n):
@@ -64,6 +70,7 @@ class TeacherReward(VecEnvWrapper):
         self.glide = venv.unwrapped
         self.teacher = build_controller(teacher, path)
         self.weight = float(weight)
+        self.width = float(width)
         self.mask = np.zeros(n, dtype=bool)
         self.mask[: n if envs is None else envs] = True
         self._target: np.ndarray | None = None
@@ -90,7 +97,7 @@ class TeacherReward(VecEnvWrapper):
         obs, rewards, dones, infos = self.venv.step_wait()
         assert self._target is not None and self._actions is not None, "reset() first"
         gap = np.sum((self._actions - self._target) ** 2, axis=1)
-        rewards = rewards - self.weight * gap * self.mask
+        rewards = rewards + self.weight * np.exp(-gap / self.width**2) * self.mask
         self._gap_sum += gap
         self._steps += 1
         for i in np.flatnonzero(self.mask & dones):

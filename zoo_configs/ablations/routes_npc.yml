@@ -1,7 +1,8 @@
 # Route recipe 'routes_npc' (issue 22, docs/routes.md): routes_reach with the NPC as a teacher
 # inside the reward (hgg.learn.teacher.TeacherReward). At every step the NPC is asked what it
-# would command from the state the learner is in (it never flies), and the reward is lowered
-# by 1.0 |a - a_NPC|^2 (actions in [-1, 1]^2). The NPC flies the routes, zones and globe far
+# would command from the state the learner is in (it never flies), and the reward gains
+# 1.0 exp(-|a - a_NPC|^2 / 0.5^2) per step (actions in [-1, 1]^2; a penalty instead paid the
+# learner to end its episodes early, hgg/learn/teacher.py). The NPC flies the routes, zones and globe far
 # better than any route policy trained so far (docs/npc.md, docs/routes.md) and arrives on
 # altitude, where every route policy learnt from random weights arrives a few hundred metres
 # high; the dense signal is meant to carry both. The task reward is unchanged, so the policy
@@ -41,7 +42,7 @@ hgg/HypersonicGlide-v0:
                 vref_through_start: true, vref_decay_s: 200.0,
                 target_within_reach: true}
   vec_env_wrapper:
-  - hgg.learn.teacher.TeacherReward: {teacher: npc, weight: 1.0}
+  - hgg.learn.teacher.TeacherReward: {teacher: npc, weight: 1.0, width: 0.5}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
