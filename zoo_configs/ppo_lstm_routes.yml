@@ -7,10 +7,13 @@
 # (graded terminal miss and speed terms, frozen statistics after 500k steps, weight-averaged
 # checks) it has what the main recipe learnt in rounds 27-30: the wider speed term and Eq.
 # 18a's profile scaled to start at the initial speed, returning to the paper's over 200 s.
-# Its settings are those of zoo_configs/ablations/routes_reach.yml, chosen on 2026-12-24 over
-# the route recipe before it (without the filter and the round 27-30 settings) and
-# zoo_configs/ablations/routes_r30.yml (without the filter) by the route validation
-# conditions alone, on seeds 102-104 (docs/routes.md).
+# And it learns from the NPC inside the reward (hgg.learn.teacher.TeacherReward): at every
+# step the NPC is asked what it would command from the learner's state, and the reward gains
+# exp(-|a - a_NPC|^2 / 0.5^2). Hence it trains with hgg train only: the teacher reads the
+# state of hgg's batched env.
+# Its settings are those of zoo_configs/ablations/routes_npc.yml, chosen on 2026-12-24 over
+# routes_reach (the route recipe before, without the teacher) and seven other route recipes
+# by the route validation conditions alone, on seeds 102-104 (docs/routes.md).
 # Observation: the velocity-field error along and across the track ("track" frame: the same
 # error reads the same on any bearing) and the Earth's rotation vector (rotation inputs: the
 # Coriolis and transport terms change with latitude and heading).
@@ -49,6 +52,8 @@ hgg/HypersonicGlide-v0:
                 velocity_error_frame: track, rotation_inputs: true,
                 vref_through_start: true, vref_decay_s: 200.0,
                 target_within_reach: true}
+  vec_env_wrapper:
+  - hgg.learn.teacher.TeacherReward: {teacher: npc, weight: 1.0, width: 0.5}
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}

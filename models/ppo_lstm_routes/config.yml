@@ -1,4 +1,4 @@
-# hgg train run config (block used, from zoo_configs/ablations/routes_reach.yml)
+# hgg train run config (block used, from zoo_configs/ablations/routes_npc.yml)
 hgg/HypersonicGlide-v0:
   n_envs: 64
   n_timesteps: 8000000
@@ -41,6 +41,11 @@ hgg/HypersonicGlide-v0:
       vref_through_start: true
       vref_decay_s: 200.0
       target_within_reach: true
+  vec_env_wrapper:
+  - hgg.learn.teacher.TeacherReward:
+      teacher: npc
+      weight: 1.0
+      width: 0.5
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -67,15 +72,17 @@ hgg/HypersonicGlide-v0:
         after_steps: 1000000
 
 # --- source file ---
-# # Route recipe, third try 'routes_reach' (issue 22, docs/routes.md): routes_r30 with the
-# # training targets kept within the glider's reach (Mission.target_within_reach: the bearing is
-# # redrawn while the range exceeds the nominal wings-level glide from the start on that
-# # heading). About a fifth of Train-Routes-8%'s targets (long, westward) lie beyond any flight
-# # (the reachability study), as the 28 % lateral offsets of the first route run did; those
-# # episodes pay only failure and teach nothing. Validation conditions and test rows keep their
-# # unfiltered draws. Same seeds as routes_r30 (102-104), chosen by the route validation
-# # conditions only:
-# #   hgg train --config zoo_configs/ablations/routes_reach.yml --seed N --runs-dir runs/routes_reach
+# # Route recipe 'routes_npc' (issue 22, docs/routes.md): routes_reach with the NPC as a teacher
+# # inside the reward (hgg.learn.teacher.TeacherReward). At every step the NPC is asked what it
+# # would command from the state the learner is in (it never flies), and the reward gains
+# # 1.0 exp(-|a - a_NPC|^2 / 0.5^2) per step (actions in [-1, 1]^2; a penalty instead paid the
+# # learner to end its episodes early, hgg/learn/teacher.py). The NPC flies the routes, zones and globe far
+# # better than any route policy trained so far (docs/npc.md, docs/routes.md) and arrives on
+# # altitude, where every route policy learnt from random weights arrives a few hundred metres
+# # high; the dense signal is meant to carry both. The task reward is unchanged, so the policy
+# # may depart from the teacher where that pays. Same seeds (102-104) and validation conditions
+# # as routes_reach, chosen by them only:
+# #   hgg train --config zoo_configs/ablations/routes_npc.yml --seed N --runs-dir runs/routes_npc
 # # Exponent numbers need a dot and a signed exponent (1.0e-3).
 # hgg/HypersonicGlide-v0:
 #   n_envs: 64
@@ -108,6 +115,8 @@ hgg/HypersonicGlide-v0:
 #                 velocity_error_frame: track, rotation_inputs: true,
 #                 vref_through_start: true, vref_decay_s: 200.0,
 #                 target_within_reach: true}
+#   vec_env_wrapper:
+#   - hgg.learn.teacher.TeacherReward: {teacher: npc, weight: 1.0, width: 0.5}
 #   callback:
 #   - callbacks.episode_stats.EpisodeStatsCallback
 #   - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
