@@ -89,3 +89,22 @@ def test_it_needs_hggs_batched_env():
 
     with pytest.raises(ValueError, match="needs hgg's GlideVecEnv"):
         TeacherReward(make_vec_env(ENV_ID, n_envs=2, seed=1), "npc")
+
+
+@pytest.mark.parametrize("wrapper, match", [
+    ({"hgg.learn.teacher.TeacherReward": {"weight": 0.0}}, r"vec_env_wrapper\[0\].*weight = 0.0"),
+    ({"hgg.envs.mix.ScenarioMix": {"mix": [{"scenario": "Optim", "envs": 99}]}},
+     r"vec_env_wrapper\[0\].*mix takes 99 of the 8 envs"),
+])
+def test_hgg_train_refuses_a_bad_wrapper_before_any_run_folder(tmp_path, capsys, wrapper, match):
+    import re
+
+    from _configs import small_main_config
+
+    from hgg.cli import main
+
+    cfg = small_main_config(tmp_path / "bad.yml", [], vec_env_wrapper=[wrapper])
+    runs = tmp_path / "runs"
+    assert main(["train", "--config", str(cfg), "--runs-dir", str(runs), "--no-progress"]) == 2
+    assert re.search(match, capsys.readouterr().err)
+    assert not runs.exists() or not any(runs.iterdir())

@@ -30,8 +30,11 @@ def make_env(cfg: Any, env_seed: int, vecnorm_path: Path | None = None) -> Any:
     from hgg.envs.vec import GlideVecEnv
 
     env: Any = GlideVecEnv(cfg.n_envs, seed=env_seed, **cfg.env_kwargs)
-    for _name, cls, kwargs in cfg.vec_env_wrappers:
-        env = cls(env, **kwargs)
+    for i, (name, cls, kwargs) in enumerate(cfg.vec_env_wrappers):
+        try:
+            env = cls(env, **kwargs)
+        except ValueError as exc:  # ParameterError too: a bad mix, a bad teacher setting
+            raise ConfigError(f"{cfg.source}: key vec_env_wrapper[{i}] ({name}): {exc}") from None
     if vecnorm_path is not None:
         env = VecNormalize.load(str(vecnorm_path), env)
         env.training = True
