@@ -20,7 +20,9 @@ Keys: the zoo's own (``n_envs``, ``n_timesteps``, ``normalize``, ``policy``,
 keyword arguments. Every setting hgg adds lives in a callback's, a wrapper's or the policy's
 keyword arguments, so the same file is accepted by ``python -m rl_zoo3.train --algo
 ppo_lstm``. ``vec_env_wrapper`` wraps the training envs before normalisation, as the zoo
-does; a mixed batch (:class:`hgg.envs.mix.ScenarioMix`) is made that way.
+does; a mixed batch (:class:`hgg.envs.mix.ScenarioMix`) is made that way. A wrapper that
+needs hgg's batched env (:class:`hgg.learn.teacher.TeacherReward`, whose teacher reads its
+navigation state) trains with ``hgg train`` only, and says so when the zoo builds it.
 ``policy_kwargs`` is plain data (no Python to evaluate): class-valued entries are dotted
 paths or activation names that :mod:`hgg.learn.policies` resolves.
 
