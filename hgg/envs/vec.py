@@ -217,9 +217,9 @@ class GlideVecEnv(VecEnv):
         #: the scenario each env draws its episodes from (``s`` unless ``mix`` says otherwise)
         self.draws: list[Scenario] = [s] * num_envs
         # each scenario's nominal episode and samplers, made once (a route's plan is not free);
-        # the key's scenario is kept with them, so that its id cannot be reused
-        self._made = {id(s): (s, nominal_episode(s), randomisers(s))}
-        self._draw = [self._made[id(s)][1:]] * num_envs
+        # scenarios are frozen dataclasses, so they key the cache themselves
+        self._made = {s: (nominal_episode(s), randomisers(s))}
+        self._draw = [self._made[s]] * num_envs
         for i, d in enumerate(draw_scenarios(s, num_envs, mix, overrides, enforce_constraints)):
             if d is not s:
                 self.draw_from(d, i)
@@ -249,10 +249,9 @@ class GlideVecEnv(VecEnv):
         :class:`hgg.envs.mix.ScenarioMix` calls.
         """
         self.draws[i] = scenario
-        if id(scenario) not in self._made:
-            self._made[id(scenario)] = (scenario, nominal_episode(scenario),
-                                        randomisers(scenario))
-        self._draw[i] = self._made[id(scenario)][1:]
+        if scenario not in self._made:
+            self._made[scenario] = (nominal_episode(scenario), randomisers(scenario))
+        self._draw[i] = self._made[scenario]
 
     def reset(self) -> VecEnvObs:
         for i in range(self.num_envs):

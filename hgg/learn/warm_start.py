@@ -15,7 +15,6 @@ observation ones by ``FreezeNormalizationCallback``).
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
+from hgg.common.provenance import file_digest
 from hgg.learn.config import ConfigError
 from hgg.model.params import observation_settings
 
@@ -115,8 +115,7 @@ def read_warm_start(cfg: Any, scenario: Any, path: str | Path) -> WarmStart:
         raise ConfigError(f"{where}: the policy was trained with norm_obs "
                           f"{bool(norm.get('norm_obs'))}, the config has {normalises}")
     state = ctrl.policy.state_dict()
-    digest = hashlib.sha256((src / "policy.pt").read_bytes()).hexdigest()
-    record = {"path": str(src), "policy_sha256": digest,
+    record = {"path": str(src), "policy_sha256": file_digest(src / "policy.pt"),
               "num_timesteps": meta.get("num_timesteps")}
     if NOISE in cfg.policy_kwargs:  # the config reopens the exploration noise
         state["log_std"] = th.full_like(state["log_std"], float(cfg.policy_kwargs[NOISE]))
