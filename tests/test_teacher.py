@@ -21,10 +21,16 @@ def _fly(env, actions_of, steps: int):
     return out
 
 
-def test_the_bonus_falls_with_the_squared_distance_on_the_named_envs():
+@pytest.mark.parametrize("named, taught_envs", [
+    ({"envs": 3}, [0, 1, 2]),
+    ({"first": 2}, [2, 3]),  # the last envs, where a ScenarioMix puts its own
+    ({"envs": 1, "first": 1}, [1]),
+])
+def test_the_bonus_falls_with_the_squared_distance_on_the_named_envs(named, taught_envs):
     weight, width, delta = 0.7, 0.4, np.array([0.3, -0.2])
     taught = TeacherReward(GlideVecEnv(4, "Optim", seed=8), "npc", weight=weight, width=width,
-                           envs=3)
+                           **named)
+    on = np.isin(np.arange(4), taught_envs)
     plain = GlideVecEnv(4, "Optim", seed=8)
     asked = []
 
@@ -37,11 +43,11 @@ def test_the_bonus_falls_with_the_squared_distance_on_the_named_envs():
     for (a, r, _d, _i), target in zip(run, asked, strict=True):
         _, r0, _, _ = plain.step(a)
         gap = np.sum((a.astype(np.float64) - target) ** 2, axis=1)
-        assert np.all(gap[:3] > 0.01)
-        np.testing.assert_allclose(r[:3] - r0[:3], weight * np.exp(-gap[:3] / width**2),
+        assert np.all(gap > 0.01)
+        np.testing.assert_allclose(r[on] - r0[on], weight * np.exp(-gap[on] / width**2),
                                    atol=2e-6)
-        assert np.all(r[:3] - r0[:3] < weight * np.exp(-0.01 / width**2) + 1e-6)
-        assert r[3] == r0[3]  # env 3 is not taught
+        assert np.all(r[on] - r0[on] < weight * np.exp(-0.01 / width**2) + 1e-6)
+        np.testing.assert_array_equal(r[~on], r0[~on])  # the others are not taught
 
 
 def test_flying_the_teacher_earns_the_whole_bonus_and_each_end_reports_the_gap():
@@ -75,6 +81,9 @@ def test_a_policy_off_the_teacher_is_told_how_far_off():
     ({"envs": 0}, "envs = 0"),
     ({"envs": 5}, "envs = 5"),
     ({"envs": 1.5}, "envs = 1.5"),
+    ({"first": 4}, "first = 4"),
+    ({"first": -1}, "first = -1"),
+    ({"first": 3, "envs": 2}, r"envs = 2: expected an integer from 1 to 1"),
 ])
 def test_bad_settings_are_refused(kw, match):
     with pytest.raises(ValueError, match=match):

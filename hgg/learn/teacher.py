@@ -43,16 +43,21 @@ class TeacherReward(VecEnvWrapper):
         weight: the bonus for the teacher's own action; positive [reward units per step].
         width: the action distance at which the bonus has fallen to 1/e of ``weight``;
             positive [action units].
-        envs: how many envs, counted from the first, learn from the teacher (None: all).
-            With a :class:`~hgg.envs.mix.ScenarioMix` the mixed envs are the last ones, so
-            ``envs`` can keep the teacher to the batch's own scenario.
+        envs: how many envs, counted from ``first``, learn from the teacher (None: all
+            from ``first`` on).
+        first: the index of the first env that learns from the teacher. With a
+            :class:`~hgg.envs.mix.ScenarioMix` the mixed envs are the last ones, so
+            ``envs`` alone keeps the teacher to the batch's own scenario, and ``first`` set
+            to the mix's first env keeps it to the mix.
 
     Raises:
-        ValueError: a non-positive weight, a bad ``envs``, or envs that are not hgg's.
+        ValueError: a non-positive weight, a bad ``envs`` or ``first``, or envs that are
+            not hgg's.
     """
 
     def __init__(self, venv: VecEnv, teacher: str = "npc", path: str | None = None,
-                 weight: float = 1.0, width: float = 0.5, envs: int | None = None) -> None:
+                 weight: float = 1.0, width: float = 0.5, envs: int | None = None,
+                 first: int = 0) -> None:
         super().__init__(venv)
         from hgg.envs.vec import GlideVecEnv
         from hgg.evaluation import build_controller
@@ -61,9 +66,12 @@ class TeacherReward(VecEnvWrapper):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
                 raise ValueError(f"{name} = {value!r}: expected a positive number")
         n = venv.num_envs
+        if isinstance(first, bool) or not isinstance(first, int) or not 0 <= first < n:
+            raise ValueError(f"first = {first!r}: expected an integer from 0 to {n - 1}")
         if envs is not None and (isinstance(envs, bool) or not isinstance(envs, int)
-                                 or not 1 <= envs <= n):
-            raise ValueError(f"envs = {envs!r}: expected an integer from 1 to {n}")
+                                 or not 1 <= envs <= n - first):
+            raise ValueError(f"envs = {envs!r}: expected an integer from 1 to {n - first} "
+                             f"(the envs from first = {first} on)")
         if not isinstance(venv.unwrapped, GlideVecEnv):
             raise ValueError(f"TeacherReward needs hgg's GlideVecEnv (the teacher reads its "
                              f"state), got {type(venv.unwrapped).__name__}")
@@ -72,7 +80,7 @@ class TeacherReward(VecEnvWrapper):
         self.weight = float(weight)
         self.width = float(width)
         self.mask = np.zeros(n, dtype=bool)
-        self.mask[: n if envs is None else envs] = True
+        self.mask[first: n if envs is None else first + envs] = True
         self._target: np.ndarray | None = None
         self._actions: np.ndarray | None = None
         self._gap_sum = np.zeros(n)
