@@ -158,10 +158,11 @@ def instantiate_callbacks(cfg: Any, run_dir: Path | None) -> list[Any]:
     """The config's callbacks, built; files they write default to the run folder.
 
     Raises:
-        ConfigError: a callback refuses its settings (the message is the callback's own).
+        ConfigError: a callback refuses its settings (the message names the config, the
+            callback's key and then gives the callback's own).
     """
     out = []
-    for _name, cls, kwargs in cfg.callbacks:
+    for i, (name, cls, kwargs) in enumerate(cfg.callbacks):
         kw = dict(kwargs)
         params = inspect.signature(cls.__init__).parameters
         if run_dir is not None:
@@ -171,8 +172,8 @@ def instantiate_callbacks(cfg: Any, run_dir: Path | None) -> list[Any]:
                 kw["csv_path"] = str(run_dir / "progress.csv")
         try:
             out.append(cls(**kw))
-        except ValueError as exc:
-            raise ConfigError(str(exc)) from exc
+        except ValueError as exc:  # as make_env does for a wrapper
+            raise ConfigError(f"{cfg.source}: key callback[{i}] ({name}): {exc}") from None
     return out
 
 
