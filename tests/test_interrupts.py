@@ -190,7 +190,9 @@ def test_ctrl_c_stops_a_study_with_130_and_the_run_keeps_a_checkpoint(tmp_path):
         t0 = time.monotonic()
         while not list(runs.glob("*/seed_0/*/evaluations.jsonl")):  # a check done: training
             assert p.poll() is None, p.communicate()
-            assert time.monotonic() - t0 < 240, "the study's job did not start training"
+            # a guard against a hang, not a timing claim: wide, because two cores shared with
+            # other work slowed the first check past 240 s once
+            assert time.monotonic() - t0 < 600, "the study's job did not start training"
             time.sleep(0.2)
         os.killpg(p.pid, signal.SIGINT)
         _, err = p.communicate(timeout=120)

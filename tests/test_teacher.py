@@ -25,6 +25,8 @@ def _fly(env, actions_of, steps: int):
     ({"envs": 3}, [0, 1, 2]),
     ({"first": 2}, [2, 3]),  # the last envs, where a ScenarioMix puts its own
     ({"envs": 1, "first": 1}, [1]),
+    ({"first": -2}, [2, 3]),  # from the end: the same envs whatever the batch size
+    ({"first": -4, "envs": 1}, [0]),
 ])
 def test_the_bonus_falls_with_the_squared_distance_on_the_named_envs(named, taught_envs):
     weight, width, delta = 0.7, 0.4, np.array([0.3, -0.2])
@@ -82,7 +84,7 @@ def test_a_policy_off_the_teacher_is_told_how_far_off():
     ({"envs": 5}, "envs = 5"),
     ({"envs": 1.5}, "envs = 1.5"),
     ({"first": 4}, "first = 4"),
-    ({"first": -1}, "first = -1"),
+    ({"first": -5}, r"first = -5: expected an integer from -4 to 3"),
     ({"first": 3, "envs": 2}, r"envs = 2: expected an integer from 1 to 1"),
 ])
 def test_bad_settings_are_refused(kw, match):

@@ -48,7 +48,9 @@ class TeacherReward(VecEnvWrapper):
         first: the index of the first env that learns from the teacher. With a
             :class:`~hgg.envs.mix.ScenarioMix` the mixed envs are the last ones, so
             ``envs`` alone keeps the teacher to the batch's own scenario, and ``first`` set
-            to the mix's first env keeps it to the mix.
+            to the mix's first env keeps it to the mix. A negative ``first`` counts from the
+            end, as a Python index does: ``first=-16`` is the last 16 envs whatever
+            ``n_envs`` is.
 
     Raises:
         ValueError: a non-positive weight, a bad ``envs`` or ``first``, or envs that are
@@ -66,12 +68,14 @@ class TeacherReward(VecEnvWrapper):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
                 raise ValueError(f"{name} = {value!r}: expected a positive number")
         n = venv.num_envs
-        if isinstance(first, bool) or not isinstance(first, int) or not 0 <= first < n:
-            raise ValueError(f"first = {first!r}: expected an integer from 0 to {n - 1}")
+        if isinstance(first, bool) or not isinstance(first, int) or not -n <= first < n:
+            raise ValueError(f"first = {first!r}: expected an integer from {-n} to {n - 1} "
+                             f"(a batch of {n} envs; negative counts from the end)")
+        first %= n
         if envs is not None and (isinstance(envs, bool) or not isinstance(envs, int)
                                  or not 1 <= envs <= n - first):
             raise ValueError(f"envs = {envs!r}: expected an integer from 1 to {n - first} "
-                             f"(the envs from first = {first} on)")
+                             f"(the envs from index {first} on)")
         if not isinstance(venv.unwrapped, GlideVecEnv):
             raise ValueError(f"TeacherReward needs hgg's GlideVecEnv (the teacher reads its "
                              f"state), got {type(venv.unwrapped).__name__}")
