@@ -123,29 +123,37 @@ def test_linear_schedule_string() -> None:
     assert cfg.algo_kwargs["learning_rate"](1.0) == pytest.approx(1e-3)
 
 
+def _build_callbacks(cfg, run_dir: Path):
+    from hgg.learn.build import instantiate_callbacks
+
+    return instantiate_callbacks(cfg, run_dir)
+
+
+def _build_env(cfg, _run_dir: Path):
+    from hgg.learn.build import make_env
+
+    return make_env(cfg, env_seed=0)
+
+
 @pytest.mark.parametrize(
-    ("edit", "key", "why"),
+    ("edit", "build", "key", "why"),
     [
         (lambda b: b.update(callback=[{"callbacks.evaluation.DeterministicEvalCallback":
-                                       {"speed_bar_mps": 0.0}}]),
+                                       {"speed_bar_mps": 0.0}}]), _build_callbacks,
          "callback[0] (callbacks.evaluation.DeterministicEvalCallback)", "speed_bar_mps"),
         (lambda b: b.update(vec_env_wrapper=[{"hgg.envs.mix.ScenarioMix":
                                               {"mix": [{"scenario": "Optim", "envs": 0}]}}]),
-         "vec_env_wrapper[0] (hgg.envs.mix.ScenarioMix)", "mix[0].envs"),
+         _build_env, "vec_env_wrapper[0] (hgg.envs.mix.ScenarioMix)", "mix[0].envs"),
     ],
 )
-def test_a_part_refusing_its_settings_is_named(tmp_path: Path, edit, key: str, why: str) -> None:
+def test_a_part_refusing_its_settings_is_named(tmp_path: Path, edit, build, key: str,
+                                               why: str) -> None:
     # the config parses (the keys exist); the part itself refuses the value when it is built
-    from hgg.learn.build import instantiate_callbacks, make_env
-
     block = _block()
     block.update(n_envs=2, batch_size=64)
     edit(block)
     cfg = parse_config({ENV: block}, source="bad.yml")
     with pytest.raises(ConfigError) as err:
-        if key.startswith("callback"):
-            instantiate_callbacks(cfg, tmp_path)
-        else:
-            make_env(cfg, env_seed=0)
+        build(cfg, tmp_path)
     assert f"bad.yml: key {key}: " in str(err.value)
     assert why in str(err.value)
