@@ -7,9 +7,9 @@ PYTHON  := $(BIN)/python
 STAMP   := $(VENV)/.installed
 TORCH   := torch==2.13.0
 CONFIG  ?= zoo_configs/ppo_lstm_optim.yml
-# seed 14: the shipped policy's (on the project's VM, make train reproduced models/ppo_lstm_optim/
+# seed 24: the shipped policy's (on the project's VM, make train reproduced models/ppo_lstm_optim/
 # byte for byte; other CPUs or library builds may round differently)
-SEED    ?= 14
+SEED    ?= 24
 EPISODES ?= 5000
 WORKERS ?= 2
 # TensorBoard run for Figs. 4-5 (make figures LOGDIR=runs/<run>); default: newest under runs/
@@ -48,10 +48,10 @@ demo: $(STAMP)  ## fly the shipped policy on a few Optim episodes
 train: $(STAMP)  ## train RecurrentPPO on Optim (runs/)
 	$(BIN)/hgg train --config $(CONFIG) --seed $(SEED)
 
-# seeds 10-17: those of the committed study (docs/study/, round 29; issue 25 asks for 8 seeds)
-STUDY_SEEDS ?= 10-17
+# seeds 18-33: those of the committed study (docs/study/, round 39 on 18-25 and 26-33; issue 25 asks for 8 or more)
+STUDY_SEEDS ?= 18-33
 STUDY_EPISODES ?= 2000
-study: $(STAMP)  ## the main recipe on 8 seeds, each policy chosen by validation, every Table 7 row
+study: $(STAMP)  ## the main recipe on 16 seeds, each policy chosen by validation, every Table 7 row
 	$(BIN)/hgg study --config $(CONFIG) --seeds $(STUDY_SEEDS) --episodes $(STUDY_EPISODES) \
 		--out docs/study --runs-dir runs/study
 

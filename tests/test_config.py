@@ -40,13 +40,13 @@ def test_shipped_configs_load(name: str) -> None:
 def test_main_recipe_chooses_by_validation_and_trains_as_its_ablation() -> None:
     """The main config has the ablation winner's training settings and validation checks."""
     main = load_config(MAIN)
-    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r34_harsh_mix.yml")
+    abl = load_config(ROOT / "zoo_configs" / "ablations" / "r39_surplus_harsh.yml")
     assert {k: repr(v) for k, v in main.algo_kwargs.items()} == \
         {k: repr(v) for k, v in abl.algo_kwargs.items()}
     for key in ("n_envs", "n_timesteps", "policy_name", "policy_kwargs", "normalize", "env_kwargs",
                 "vec_env_wrappers"):
         assert getattr(main, key) == getattr(abl, key), key
-    assert main.vec_env_wrappers  # the harsh quarter (round 34)
+    assert main.vec_env_wrappers  # the harsh quarter (round 34), starting fast (round 39)
     ev = next(k for n, _c, k in main.callbacks if n.endswith("DeterministicEvalCallback"))
     assert ev["validation"] == ["Val-Range7000", "Val-PV7", "Val-Divert0.7-600", "Val-Range6750",
                                 "Val-Range6750-PV7"]
