@@ -54,6 +54,9 @@ hgg/HypersonicGlide-v0:
           lift_var: 0.05
           drag_var: 0.05
           density_var: 0.05
+          speed_init_mps:
+          - 7430.0
+          - 7520.0
   callback:
   - callbacks.episode_stats.EpisodeStatsCallback
   - callbacks.truncated_bptt.TruncatedBPTTCallback:
@@ -87,15 +90,17 @@ hgg/HypersonicGlide-v0:
 # # frozen after 500k env steps, graded terminal terms on a hit, initial ranges drawn from
 # # 7000-9000 km, Eq. 18a's speed profile scaled to pass through the start and returning to the
 # # paper's over the first minutes, a quarter of the envs drawing harsher episodes than any test
-# # row, 6M env steps; the checks fly an exponential moving average of the policy's weights.
-# #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 14
+# # row and starting with up to 50 m/s to spare, 6M env steps; the checks fly an exponential
+# # moving average of the policy's weights.
+# #   hgg train --config zoo_configs/ppo_lstm_optim.yml --seed 24
 # #   python -m rl_zoo3.train --algo ppo_lstm --env hgg/HypersonicGlide-v0 --gym-packages hgg \
 # #       --conf-file zoo_configs/ppo_lstm_optim.yml
-# # Its settings are those of zoo_configs/ablations/r34_harsh_mix.yml (docs/rounds/round34.md),
-# # chosen in round 34 over r30_vref_decay (the main recipe until then, without the harsh
-# # quarter) by the Optim checks and hgg's validation conditions alone, on seeds 10-17: the
-# # worst validation success was the higher (99.95 % against 99.90 %). Round 30 had chosen
-# # r30_vref_decay over r29_vref_start (without the profile's return to Eq. 18a) the same way.
+# # Its settings are those of zoo_configs/ablations/r39_surplus_harsh.yml (docs/rounds/round38.md),
+# # chosen in round 39 over r34_harsh_mix (the main recipe until then, whose harsh quarter starts
+# # as Table 1) by the Optim checks and hgg's validation conditions alone, on seeds 18-25: the
+# # worst validation success was the higher (99.95 % against 99.90 %); eight fresh seeds (26-33)
+# # confirmed it before the switch. Round 34 had chosen r34_harsh_mix over r30_vref_decay (without
+# # the harsh quarter) the same way, and round 30 r30_vref_decay over r29_vref_start.
 # # That file also logs three Table 6 rows while training (selecting nothing) and keeps every
 # # check's policy; neither changes the training (tests/test_train.py).
 # # The policy kept (best/) is the check ranked highest by callbacks.evaluation.selection_key:
@@ -159,15 +164,18 @@ hgg/HypersonicGlide-v0:
 #   # 0.7-1.0), and lift, drag and density spread 5 % (Optim: 3 %). Round 31 found Short's and
 #   # PV=10's few losses in 10,000 made of a weakened actuator or a lift-to-drag ratio a few per
 #   # cent off; here such a flight is in every rollout, and the test rows lie inside what training
-#   # saw. The wrapper (hgg.envs.mix.ScenarioMix) tells those envs their scenario, in hgg's batch
-#   # and in the zoo's alike; checks, validation conditions and the rule are unchanged.
+#   # saw. Those envs also start at 7430-7520 m/s, against Table 1's 7430-7470 (round 39): the
+#   # losses that remained were such flights with energy to spare, which a start 50 m/s fast at
+#   # 7000 km reproduces (docs/study/surplus_probe/). The wrapper (hgg.envs.mix.ScenarioMix) tells
+#   # those envs their scenario, in hgg's batch and in the zoo's alike; checks, validation
+#   # conditions and the rule are unchanged.
 #   vec_env_wrapper:
 #     - hgg.envs.mix.ScenarioMix:
 #         mix:
 #           - scenario: Optim
 #             envs: 16
 #             overrides: {fail_prob: 1.0, fail_bias: [-0.4, 0.0], lift_var: 0.05, drag_var: 0.05,
-#                         density_var: 0.05}
+#                         density_var: 0.05, speed_init_mps: [7430.0, 7520.0]}
 #   callback:
 #     - callbacks.episode_stats.EpisodeStatsCallback
 #     - callbacks.truncated_bptt.TruncatedBPTTCallback: {max_length: 16}
