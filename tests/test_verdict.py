@@ -34,9 +34,9 @@ def test_each_figure_that_misses_is_named_with_its_gap():
     assert by["violations"]["by"] == pytest.approx(0.2)  # per cent above 0
     assert "mean abs(V err) 94 m/s (bar 44 m/s, off by 50 m/s)" in v["line"]
     assert "make train SEED=" in v["line"] and "make study" in v["line"]
-    assert "r34_harsh_mix" in v["line"]  # the speed misses: what the study found
+    assert "r39_surplus_harsh" in v["line"]  # the speed misses: what the study found
     wide = verdict(GOOD | {"miss_max_m": 150.0})  # the speed is fine: no speed advice
-    assert wide["meets_bar"] is False and "r34_harsh_mix" not in wide["line"]
+    assert wide["meets_bar"] is False and "r39_surplus_harsh" not in wide["line"]
     # the limits themselves pass: >= for success, <= for the rest
     edge = GOOD | {"success_rate": 0.999, "miss_mean_m": 47.0, "miss_max_m": 135.0,
                    "speed_err_mean_mps": 44.0}

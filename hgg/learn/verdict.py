@@ -52,9 +52,10 @@ ADVICE = ("what to try: train another seed (make train SEED=N), or run the recip
           "docs/training.md#how-to-reproduce-it says what to expect off the project's VM")
 #: added when the arrival speed misses: the main recipe learned it on every seed of its study,
 #: so a slow run is news (the old recipe, r26_v3_avg, is what did not)
-SPEED_ADVICE = ("for the arrival speed: the main recipe (r34_harsh_mix) arrived within 44 m/s on "
-                "every check from the bar on of all eight seeds studied (docs/rounds/round34.md), "
-                "as did r30_vref_decay and r29_vref_start before it; a config "
+SPEED_ADVICE = ("for the arrival speed: the main recipe (r39_surplus_harsh) arrived within 44 m/s on "
+                "all sixteen seeds studied, its kept checks at 19-37 m/s and 78-100 % of the checks "
+                "from the bar on within it (docs/rounds/round38.md), as r34_harsh_mix, "
+                "r30_vref_decay and r29_vref_start did before it; a config "
                 "without vref_through_start and the wide speed term (such as "
                 "zoo_configs/ablations/r26_v3_avg.yml) does not learn it reliably")
 
