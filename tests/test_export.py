@@ -113,7 +113,8 @@ class Jitter:
     def act(self, obs, env, starts):
         a = np.asarray(self.ctrl.act(obs, env, starts), dtype=self.dtype)
         k = self.rng.integers(-self.ulps, self.ulps + 1, a.shape)
-        return a + k * np.spacing(self.dtype(1.0))
+        # back in dtype, as the controller's own actions are
+        return (a + k * np.spacing(self.dtype(1.0))).astype(self.dtype)
 
 
 def _ulps(action_diff, precision):
