@@ -99,12 +99,18 @@ def _metrics(infos):
             np.array([bool(i["success"]) for i in infos]))
 
 
+def _scale_ulp(dtype):
+    """One ulp of the action scale, 1.0, in ``dtype``."""
+    return np.spacing(dtype(1.0))
+
+
 class Jitter:
     """Torch's own actions, each moved at random by k ulps of the action scale (1.0) of
     ``dtype``, k an integer from -ulps to +ulps."""
 
     def __init__(self, ctrl, seed, dtype=np.float32, ulps=1):
         self.ctrl, self.rng, self.dtype, self.ulps = ctrl, np.random.default_rng(seed), dtype, ulps
+        self.step = _scale_ulp(dtype)
         self.observation, self.obs_dim = ctrl.observation, ctrl.obs_dim
 
     def reset(self, n):
@@ -114,20 +120,23 @@ class Jitter:
         a = np.asarray(self.ctrl.act(obs, env, starts), dtype=self.dtype)
         k = self.rng.integers(-self.ulps, self.ulps + 1, a.shape)
         # back in dtype, as the controller's own actions are
-        return (a + k * np.spacing(self.dtype(1.0))).astype(self.dtype)
+        return (a + k * self.step).astype(self.dtype)
+
+
+def _dtype(precision):
+    return np.float64 if precision == "float64" else np.float32
 
 
 def _ulps(action_diff, precision):
     """An action difference in ulps of the action scale of ``precision``, rounded up, >= 1."""
-    eps = np.spacing(np.float64(1.0) if precision == "float64" else np.float32(1.0))
-    return max(1, int(np.ceil(action_diff / float(eps))))
+    return max(1, int(np.ceil(action_diff / float(_scale_ulp(_dtype(precision))))))
 
 
 def _ulp_floor(scenario, n, precision="float32", draws=3, ulps=1):
     """The floor of ``precision`` [m]: the largest change of any episode's terminal miss and
     closest approach when torch's own actions move by up to ``ulps`` ulps (``draws`` random
     draws), no success changing."""
-    dtype = np.float64 if precision == "float64" else np.float32
+    dtype = _dtype(precision)
 
     def torch():
         return build_controller("policy", str(SHIPPED_MODEL_DIR),
@@ -164,11 +173,11 @@ def _check_equivalence(folder, scenario, n, reference=None):
     return measured
 
 
-def _check_against_floor(measured, scenario, precision, draws, miss_tol):
+def _check_against_floor(measured, scenario, n, precision, draws, miss_tol):
     """Each export's misses within ``FLOOR_FACTOR`` times the floor measured with its own
     action difference (or within the fixed bounds where those are larger)."""
     ulps = _ulps(max(m["action"] for m in measured.values()), precision)
-    floor, floor_closest = _ulp_floor(scenario, 200, precision, draws, ulps)
+    floor, floor_closest = _ulp_floor(scenario, n, precision, draws, ulps)
     print(f"\n{scenario} {precision}, exports' actions within {ulps} ulps of torch's, floor "
           f"{floor:.4f} m (closest approach {floor_closest:.4f} m); exports: {measured}")
     for name, m in measured.items():
@@ -180,7 +189,7 @@ def _check_against_floor(measured, scenario, precision, draws, miss_tol):
 @pytest.mark.parametrize("scenario", ["Optim", "PV=10"])
 def test_exports_fly_the_torch_episodes(exported, scenario):
     measured = _check_equivalence(exported[0], scenario, 200)
-    floor = _check_against_floor(measured, scenario, "float32", 3, 0.0)
+    floor = _check_against_floor(measured, scenario, 200, "float32", 3, 0.0)
     # centimetres to metres (round 39's policy: 0.8 m on Optim, 12 m on PV=10), well inside the
     # 1 km success radius; a floor near it would leave the check without power
     assert 0.0 < floor < 100.0
@@ -191,7 +200,7 @@ def test_float64_exports_fly_the_float64_torch_episodes(exported64, scenario):
     """Every episode's misses agree to 1 cm, or to the float64 floor where that is larger."""
     torch64 = build_controller("policy", str(SHIPPED_MODEL_DIR), precision="float64")
     measured = _check_equivalence(exported64[0], scenario, 200, torch64)
-    floor = _check_against_floor(measured, scenario, "float64", 2, MISS_TOL_M)
+    floor = _check_against_floor(measured, scenario, 200, "float64", 2, MISS_TOL_M)
     assert floor < 0.5  # in double precision rounding moves the miss by centimetres at most
 
 
